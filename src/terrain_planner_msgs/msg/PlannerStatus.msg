@@ -1,0 +1,46 @@
+# Outcome and statistics of one planning request.
+
+# Result codes for `code`.
+uint8 SUCCESS=0
+uint8 NO_PATH=1             # search space exhausted at every resolution tried
+uint8 START_IN_COLLISION=2
+uint8 GOAL_IN_COLLISION=3
+uint8 START_OUTSIDE_MAP=4
+uint8 GOAL_OUTSIDE_MAP=5
+uint8 INVALID_INPUT=6       # e.g. bad terrain costs, non-normalised quaternion, NaN pose
+uint8 TIMEOUT=7             # planning time budget used up
+uint8 NO_MAP=8              # no occupancy map received yet
+uint8 CANCELED=9            # superseded by a newer request or shut down
+
+# stamp: when planning finished; frame_id: frame of the planned path.
+std_msgs/Header header
+
+# One of the constants above.
+uint8 code
+
+# Human-readable detail, e.g. why the input was rejected. Empty on plain success.
+string message
+
+# Number of states expanded (taken off the open list) [count], summed over all resolutions tried.
+uint32 explored_states
+
+# Number of successor states generated (pushed to the open list) [count], summed over all resolutions tried.
+uint32 generated_states
+
+# Resolution level i that produced the path [dimensionless]; 0 if no path was found.
+uint32 resolution
+
+# Wall-clock planning time [s].
+float64 planning_time
+
+# Geometric length of the path [m]; 0 if no path.
+float64 path_length
+
+# Terrain-weighted length of the path [m]: sum over the path of length x terrain cost; 0 if no path.
+float64 path_cost
+
+# Time to drive the path at the planner's nominal speed [s]; 0 if no path.
+float64 travel_time
+
+# Name of the heuristic used for the search, e.g. "euclidean", "dubins", "dijkstra".
+string heuristic

@@ -1,0 +1,63 @@
+"""Shared pytest setup.
+
+DDS defaults come first, before anything can import rclpy: shared-memory transport only (no
+UDP off this machine) and a non-default domain, unless the caller chose otherwise. The Makefile
+and .ci/run set the same; this makes a bare `pytest` just as safe.
+
+rclpy is imported only inside the fixtures, so pure-core tests never load ROS.
+"""
+import os
+import time
+
+import pytest
+
+os.environ.setdefault('FASTDDS_BUILTIN_TRANSPORTS', 'SHM')
+os.environ.setdefault('ROS_DOMAIN_ID', '42')
+
+
+@pytest.fixture
+def ros_context():
+    """A private, initialised rclpy Context; shut down after the test.
+
+    Create nodes with ``rclpy.create_node(name, context=ros_context)``.
+    """
+    import rclpy
+    from rclpy.context import Context
+
+    ctx = Context()
+    rclpy.init(context=ctx)
+    try:
+        yield ctx
+    finally:
+        ctx.try_shutdown()
+
+
+@pytest.fixture
+def ros_executor(ros_context):
+    """A SingleThreadedExecutor on ``ros_context``; shut down after the test."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    executor = SingleThreadedExecutor(context=ros_context)
+    try:
+        yield executor
+    finally:
+        executor.shutdown()
+
+
+@pytest.fixture
+def spin_until():
+    """``spin_until(executor, predicate, timeout=10.0, step=None)`` -> bool.
+
+    Spins the executor until ``predicate()`` is true or ``timeout`` seconds pass; returns the
+    last value of ``predicate()``. ``step`` (callable) runs before each spin, e.g. to re-publish
+    while discovery is still matching publisher and subscription.
+    """
+    def spin(executor, predicate, timeout=10.0, step=None):
+        deadline = time.monotonic() + timeout
+        while not predicate() and time.monotonic() < deadline:
+            if step is not None:
+                step()
+            executor.spin_once(timeout_sec=0.05)
+        return bool(predicate())
+
+    return spin
