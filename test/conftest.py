@@ -15,6 +15,11 @@ os.environ.setdefault('FASTDDS_BUILTIN_TRANSPORTS', 'SHM')
 os.environ.setdefault('ROS_DOMAIN_ID', '42')
 
 
+def pytest_configure(config):
+    # lark (used by rosidl's parser, which rclpy loads) imports the deprecated sre_* modules.
+    config.addinivalue_line('filterwarnings', "ignore:module 'sre_:DeprecationWarning")
+
+
 @pytest.fixture
 def ros_context():
     """A private, initialised rclpy Context; shut down after the test.
