@@ -1,0 +1,377 @@
+"""Cost-to-goal heuristics: wavefronts over the (x, y, theta) grid (paper III-B).
+
+The grid has cells of dx by dx and 4 i headings.  Each cell carries the terrain
+cost t at its centre (+inf when the centre is in an obstacle).  A wavefront
+grows from the goal cells through one of the paper's neighbourhoods (fig. 2):
+
+``manhattan``
+    Four neighbours in the plane, heading kept (so every heading layer is the
+    same 2-D wavefront).
+``dubins``
+    The three actions of the car, each rounded to the neighbouring cell it
+    ends in, with the heading it ends with (forward only).
+``reeds_shepp``
+    The Dubins moves plus the same moves driven backwards.
+
+Each move costs step * (t_from + t_to) / 2.  These neighbourhoods approximate
+the car and are not lower bounds in general.  ``chebyshev`` is: it counts the
+fewest actions that could reach a goal cell ignoring obstacles and terrain (one
+action moves at most one cell along each axis, and costs at least one step),
+so it is admissible and consistent on the lattice.  ``none`` is zero
+everywhere (the Dijkstra baseline).
+
+The wavefront is Dijkstra's algorithm run as a vectorised bucket queue: every
+move costs at least one step (costs are normalised to >= 1), so all nodes
+within one step of the smallest open distance are final and are expanded
+together in one numpy pass.  The budget is checked between passes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from .errors import InvalidInput
+from .vehicle import ACTIONS, Lattice, arc_points
+from .world import World
+
+HEURISTICS = ("manhattan", "dubins", "reeds_shepp", "chebyshev", "none")
+
+
+@dataclass(frozen=True)
+class CellGrid:
+    """The (x, y, theta) cell grid of one resolution level.
+
+    Parameters
+    ----------
+    origin : tuple of float
+        Outer corner of cell (0, 0) (x [m], y [m]).
+    dx : float
+        Cell edge [m].
+    nx, ny : int
+        Cells along x and y.
+    n_headings : int
+        Heading layers; layer k is centred on heading k * 2 pi / n_headings [rad].
+    """
+
+    origin: tuple[float, float]
+    dx: float
+    nx: int
+    ny: int
+    n_headings: int
+
+    @classmethod
+    def for_world(cls, world: World, lattice: Lattice) -> "CellGrid":
+        xmin, ymin, xmax, ymax = world.bounds
+        dx = lattice.dx
+        nx = max(1, math.ceil((xmax - xmin) / dx - 1e-9))
+        ny = max(1, math.ceil((ymax - ymin) / dx - 1e-9))
+        return cls((xmin, ymin), dx, nx, ny, lattice.n_headings)
+
+    @property
+    def size(self) -> int:
+        """Number of (x, y, theta) nodes."""
+        return self.nx * self.ny * self.n_headings
+
+    def centres(self) -> tuple[np.ndarray, np.ndarray]:
+        """Cell-centre coordinates along x (nx,) and y (ny,) [m]."""
+        return (self.origin[0] + (np.arange(self.nx) + 0.5) * self.dx,
+                self.origin[1] + (np.arange(self.ny) + 0.5) * self.dx)
+
+    def cell_of(self, x, y):
+        """Column and row of a position (clipped into the grid)."""
+        ix = np.clip(np.floor((np.asarray(x) - self.origin[0]) / self.dx).astype(np.int64), 0, self.nx - 1)
+        iy = np.clip(np.floor((np.asarray(y) - self.origin[1]) / self.dx).astype(np.int64), 0, self.ny - 1)
+        return ix, iy
+
+    def heading_layer(self, theta):
+        """Nearest heading layer of a heading [rad]."""
+        k = np.rint(np.asarray(theta) * self.n_headings / (2 * math.pi)).astype(np.int64)
+        return k % self.n_headings
+
+
+@dataclass(frozen=True)
+class GoalRegion:
+    """Where the search may stop.
+
+    Parameters
+    ----------
+    x, y : float
+        Centre [m].
+    half_width : float
+        The region is the square |x' - x| <= half_width, |y' - y| <= half_width [m].
+    heading : float or None
+        Required heading [rad], or None for any heading.
+    heading_tolerance : float
+        Allowed heading error when ``heading`` is set [rad].
+    """
+
+    x: float
+    y: float
+    half_width: float
+    heading: float | None = None
+    heading_tolerance: float = math.pi / 4
+
+    def contains(self, x, y, theta=None):
+        """Whether states lie in the region (vectorised)."""
+        inside = (np.abs(np.asarray(x) - self.x) <= self.half_width) & \
+                 (np.abs(np.asarray(y) - self.y) <= self.half_width)
+        if self.heading is not None and theta is not None:
+            err = np.abs((np.asarray(theta) - self.heading + math.pi) % (2 * math.pi) - math.pi)
+            inside &= err <= self.heading_tolerance + 1e-9
+        return inside
+
+    def cell_ranges(self, grid: CellGrid) -> tuple[slice, slice]:
+        """Rows and columns of the cells the region overlaps."""
+        ix0, iy0 = grid.cell_of(self.x - self.half_width, self.y - self.half_width)
+        ix1, iy1 = grid.cell_of(self.x + self.half_width, self.y + self.half_width)
+        return slice(int(iy0), int(iy1) + 1), slice(int(ix0), int(ix1) + 1)
+
+    def seed_ranges(self, grid: CellGrid) -> tuple[slice, slice]:
+        """Rows and columns of the cells a wavefront grows from.
+
+        The cells whose centre lies in the region, or the cell holding the goal
+        when no centre does.  With the default region (one cell wide) this is a
+        single cell, the paper's wavefront goal, which makes the heuristic exact
+        along a straight approach.
+        """
+        def axis(centre: float, origin: float, n: int) -> slice:
+            lo = math.ceil((centre - self.half_width - origin) / grid.dx - 0.5)
+            hi = math.floor((centre + self.half_width - origin) / grid.dx - 0.5)
+            lo, hi = max(lo, 0), min(hi, n - 1)
+            if lo > hi:
+                lo = hi = min(max(int((centre - origin) // grid.dx), 0), n - 1)
+            return slice(lo, hi + 1)
+        return (axis(self.y, grid.origin[1], grid.ny), axis(self.x, grid.origin[0], grid.nx))
+
+    def heading_layers(self, grid: CellGrid) -> np.ndarray:
+        """Heading layers a goal state may end in."""
+        layers = np.arange(grid.n_headings)
+        if self.heading is None:
+            return layers
+        centre = layers * 2 * math.pi / grid.n_headings
+        err = np.abs((centre - self.heading + math.pi) % (2 * math.pi) - math.pi)
+        return layers[err <= self.heading_tolerance + math.pi / grid.n_headings + 1e-9]
+
+
+@dataclass
+class Heuristic:
+    """Cost-to-goal values on a cell grid.
+
+    Attributes
+    ----------
+    name : str
+    grid : CellGrid
+    values : numpy.ndarray
+        (ny, nx, n_headings) estimated remaining cost [normalised m]; +inf
+        where the wavefront never arrived.
+    build_time : float
+        Seconds spent building it [s].
+    """
+
+    name: str
+    grid: CellGrid
+    values: np.ndarray
+    build_time: float = 0.0
+
+    def at(self, x, y, theta):
+        """Heuristic value of states (vectorised)."""
+        ix, iy = self.grid.cell_of(x, y)
+        return self.values[iy, ix, self.grid.heading_layer(theta)]
+
+
+def cell_costs(world: World, grid: CellGrid, probes: int = 3) -> np.ndarray:
+    """Terrain cost at each cell centre, +inf where the cell is blocked.
+
+    A cell counts as blocked only when all ``probes`` x ``probes`` points
+    spread over it are, so a passage narrower than a cell stays open to the
+    wavefront (a car state may lie in the free part of a cell).
+
+    Returns
+    -------
+    numpy.ndarray
+        (ny, nx) normalised costs.
+    """
+    xs, ys = grid.centres()
+    t = world.terrain.cost_on_grid(xs, ys)
+    offsets = (np.arange(probes) + 0.5) / probes - 0.5
+    blocked = np.ones(t.shape, dtype=bool)
+    for ox in offsets:
+        gx, gy = np.meshgrid(xs + ox * grid.dx, ys)
+        for oy in offsets:
+            blocked &= world.blocked_points(gx, gy + oy * grid.dx)
+    t[blocked] = np.inf
+    return t
+
+
+def _moves(name: str, grid: CellGrid, lattice: Lattice):
+    """Predecessor moves of a neighbourhood.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        Three (M, K) int arrays, indexed [move, heading k of the node reached]:
+        the heading of the node the move starts from, and its column and row
+        displacement from start to end.
+    """
+    K = grid.n_headings
+    k = np.arange(K)
+    if name == "manhattan":
+        shifts = [(1, 0), (-1, 0), (0, 1), (0, -1)]
+        return (np.tile(k, (4, 1)),
+                np.array([[di] * K for di, _ in shifts]),
+                np.array([[dj] * K for _, dj in shifts]))
+    rho = lattice.vehicle.min_turning_radius
+    # Cell displacement of each action from each (absolute) heading layer.
+    disp = np.zeros((K, len(ACTIONS), 2), dtype=np.int64)
+    for layer in range(K):
+        for a_index, action in enumerate(ACTIONS):
+            end = arc_points(layer * lattice.dtheta, action, lattice.step, rho, 1)[-1]
+            disp[layer, a_index] = np.rint(end[:2] / grid.dx)
+    from_heading, di, dj = [], [], []
+    for a_index, action in enumerate(ACTIONS):
+        start = (k - action) % K  # forward: start layer turns into layer k
+        from_heading.append(start)
+        di.append(disp[start, a_index, 0])
+        dj.append(disp[start, a_index, 1])
+        if name == "reeds_shepp":  # the same action driven backwards
+            back_start = (k + action) % K
+            from_heading.append(back_start)
+            di.append(-disp[k, a_index, 0])
+            dj.append(-disp[k, a_index, 1])
+    return np.array(from_heading), np.array(di), np.array(dj)
+
+
+def wavefront(grid: CellGrid, t: np.ndarray, goal_nodes: np.ndarray, moves, step: float,
+              check_budget: Callable[[], None] | None = None) -> np.ndarray:
+    """Cost to reach any goal node from every node, by a bucketed Dijkstra.
+
+    Parameters
+    ----------
+    grid : CellGrid
+        Node layout; node id = (row * nx + col) * K + k.
+    t : numpy.ndarray
+        (ny, nx) cell costs >= 1, +inf where blocked.
+    goal_nodes : numpy.ndarray
+        Node ids at cost 0.
+    moves : tuple of numpy.ndarray
+        From :func:`_moves`.
+    step : float
+        Length of one move [m]; also the smallest move cost.
+    check_budget : callable, optional
+        Called between passes; raises to stop.
+
+    Returns
+    -------
+    numpy.ndarray
+        (ny, nx, K) costs [normalised m], +inf where unreachable.
+    """
+    K, nx, ny = grid.n_headings, grid.nx, grid.ny
+    from_heading, move_di, move_dj = moves
+    t_flat = t.ravel()
+    dist = np.full(grid.size, np.inf)
+    final = np.zeros(grid.size, dtype=bool)
+    open_nodes = np.unique(goal_nodes)
+    open_dist = np.zeros(len(open_nodes))
+    dist[open_nodes] = 0.0
+    # Moves cost >= step, so nodes closer than one step to the front are final.
+    width = step * (1 - 1e-9)
+    while open_nodes.size:
+        if check_budget is not None:
+            check_budget()
+        sel = open_dist < open_dist.min() + width
+        nodes, nodes_dist = open_nodes[sel], open_dist[sel]
+        open_nodes, open_dist = open_nodes[~sel], open_dist[~sel]
+        fresh = (nodes_dist <= dist[nodes]) & ~final[nodes]
+        nodes = np.unique(nodes[fresh])
+        if not nodes.size:
+            continue
+        final[nodes] = True
+        k = nodes % K
+        cell = nodes // K
+        ix, iy = cell % nx, cell // nx
+        base = dist[nodes]
+        t_here = t_flat[cell]
+        for m in range(from_heading.shape[0]):
+            ku = from_heading[m, k]
+            ux = ix - move_di[m, k]
+            uy = iy - move_dj[m, k]
+            ok = (ux >= 0) & (ux < nx) & (uy >= 0) & (uy < ny)
+            ucell = uy[ok] * nx + ux[ok]
+            u = ucell * K + ku[ok]
+            nd = base[ok] + step * 0.5 * (t_flat[ucell] + t_here[ok])
+            better = nd < dist[u]
+            u, nd = u[better], nd[better]
+            if not u.size:
+                continue
+            np.minimum.at(dist, u, nd)
+            won = nd <= dist[u]
+            open_nodes = np.concatenate([open_nodes, u[won]])
+            open_dist = np.concatenate([open_dist, nd[won]])
+    return dist.reshape(ny, nx, K)
+
+
+def build_heuristic(name: str, world: World, lattice: Lattice, goal: GoalRegion,
+                    check_budget: Callable[[], None] | None = None) -> Heuristic:
+    """Build a cost-to-goal heuristic for one resolution level.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`HEURISTICS`.
+    world : World
+    lattice : Lattice
+        The level's lattice (its dx, headings and step).
+    goal : GoalRegion
+    check_budget : callable, optional
+        Called inside every long loop; raises to stop the build.
+
+    Raises
+    ------
+    InvalidInput
+        Unknown heuristic name.
+    """
+    import time
+
+    if name not in HEURISTICS:
+        raise InvalidInput(f"unknown heuristic {name!r}; choose one of {', '.join(HEURISTICS)}")
+    started = time.perf_counter()
+    grid = CellGrid.for_world(world, lattice)
+    K = grid.n_headings
+    rows, cols = goal.cell_ranges(grid)
+    layers = goal.heading_layers(grid)
+    if name == "none":
+        values = np.zeros((grid.ny, grid.nx, K))
+    elif name == "chebyshev":
+        iy = np.arange(grid.ny)
+        ix = np.arange(grid.nx)
+        di = np.maximum(0, np.maximum(cols.start - ix, ix - (cols.stop - 1)))
+        dj = np.maximum(0, np.maximum(rows.start - iy, iy - (rows.stop - 1)))
+        hops = np.maximum(dj[:, None], di[None, :])
+        values = np.repeat((lattice.step * hops)[:, :, None], K, axis=2).astype(float)
+        if goal.heading is not None:
+            # Turning to an allowed heading takes at least one action per layer.
+            k = np.arange(K)
+            gap = np.min(np.abs((k[:, None] - layers[None, :] + K // 2) % K - K // 2), axis=1)
+            values = np.maximum(values, lattice.step * np.maximum(gap - 1, 0)[None, None, :])
+    else:
+        rows, cols = goal.seed_ranges(grid)
+        t = cell_costs(world, grid)
+        # The goal cells are targets even where their centre is blocked.
+        goal_t = t[rows, cols]
+        t[rows, cols] = np.where(np.isinf(goal_t), 1.0, goal_t)
+        if name == "manhattan":
+            plane = CellGrid(grid.origin, grid.dx, grid.nx, grid.ny, 1)
+            gy, gx = np.mgrid[rows, cols]
+            goal_nodes = (gy * grid.nx + gx).ravel()
+            dist = wavefront(plane, t, goal_nodes, _moves(name, plane, lattice), lattice.step, check_budget)
+            values = np.repeat(dist, K, axis=2)
+        else:
+            gy, gx, gk = np.meshgrid(np.arange(rows.start, rows.stop), np.arange(cols.start, cols.stop),
+                                     layers, indexing="ij")
+            goal_nodes = ((gy * grid.nx + gx) * K + gk).ravel()
+            values = wavefront(grid, t, goal_nodes, _moves(name, grid, lattice), lattice.step, check_budget)
+    return Heuristic(name, grid, values, time.perf_counter() - started)

@@ -1,0 +1,307 @@
+"""Multiresolution planning: settings, the planner and its result (paper III-C).
+
+Level i = 1, 2, ... rebuilds the lattice and the heuristic at a finer angular
+and spatial resolution until a level finds a path.  With ``anytime`` the
+planner keeps refining while the time budget lasts and returns the cheapest
+path found.  Heuristics depend only on the world, the goal and the level, so a
+:class:`Planner` keeps them for the next request with the same world and goal
+(a replan from a new start reuses them).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import (GoalInCollision, GoalOutsideMap, InvalidInput, NoPathFound, PlannerError,
+                     StartInCollision, StartOutsideMap)
+from .heuristics import HEURISTICS, GoalRegion, Heuristic, build_heuristic
+from .search import COST_MODELS, Budget, astar
+from .vehicle import Lattice, VehicleParams, arc_points, wrap_angle
+from .world import World
+
+
+@dataclass(frozen=True)
+class PlannerSettings:
+    """Every vehicle and planner parameter, validated once.
+
+    Parameters
+    ----------
+    vehicle : VehicleParams
+        The car (TXT-1 by default).
+    heuristic : str
+        ``manhattan``, ``dubins`` (default), ``reeds_shepp``, ``chebyshev`` or
+        ``none`` (Dijkstra).
+    max_resolution : int
+        Highest level i tried (>= 1).
+    max_planning_time : float
+        Budget for one plan, heuristics included [s], > 0.
+    max_iterations : int
+        Budget of explored states over all levels (>= 1).
+    goal_tolerance : float
+        Half-width of the square goal region [m]; 0 means dx / 2 of each level
+        (the paper's goal region of one cell).
+    goal_heading : bool
+        Whether the goal's heading must be met.
+    goal_heading_tolerance : float
+        Allowed heading error when ``goal_heading`` [rad].
+    anytime : bool
+        Keep refining to finer levels while time lasts, return the cheapest.
+    cost_model : str
+        ``integral`` (default) or ``paper_eq5``; see :mod:`.search`.
+    sample_spacing : float
+        Largest gap between collision and terrain samples along an action [m];
+        shrunk to fit the finest raster cell.
+    path_spacing : float
+        Largest gap between points of the dense output path [m].
+    """
+
+    vehicle: VehicleParams = field(default_factory=VehicleParams)
+    heuristic: str = "dubins"
+    max_resolution: int = 4
+    max_planning_time: float = 5.0
+    max_iterations: int = 2_000_000
+    goal_tolerance: float = 0.0
+    goal_heading: bool = False
+    goal_heading_tolerance: float = math.pi / 4
+    anytime: bool = False
+    cost_model: str = "integral"
+    sample_spacing: float = 0.05
+    path_spacing: float = 0.05
+
+    def __post_init__(self) -> None:
+        if self.heuristic not in HEURISTICS:
+            raise InvalidInput(f"heuristic must be one of {', '.join(HEURISTICS)}, got {self.heuristic!r}")
+        if self.cost_model not in COST_MODELS:
+            raise InvalidInput(f"cost_model must be one of {', '.join(COST_MODELS)}, got {self.cost_model!r}")
+        if not isinstance(self.max_resolution, int) or not 1 <= self.max_resolution <= 64:
+            raise InvalidInput(f"max_resolution must be an integer in 1..64, got {self.max_resolution!r}")
+        if not isinstance(self.max_iterations, int) or self.max_iterations < 1:
+            raise InvalidInput(f"max_iterations must be an integer >= 1, got {self.max_iterations!r}")
+        checks = {
+            "max_planning_time": (self.max_planning_time, 0.0, False),
+            "goal_tolerance": (self.goal_tolerance, 0.0, True),
+            "goal_heading_tolerance": (self.goal_heading_tolerance, 0.0, True),
+            "sample_spacing": (self.sample_spacing, 0.0, False),
+            "path_spacing": (self.path_spacing, 0.0, False),
+        }
+        for name, (value, low, inclusive) in checks.items():
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or \
+                    value < low or (value == low and not inclusive):
+                sign = ">=" if inclusive else ">"
+                raise InvalidInput(f"{name} must be a finite number {sign} {low}, got {value!r}")
+        if self.goal_heading_tolerance > math.pi:
+            raise InvalidInput(f"goal_heading_tolerance must be <= pi rad, got {self.goal_heading_tolerance}")
+
+
+@dataclass
+class PlanResult:
+    """A found path and how it was found.
+
+    Attributes
+    ----------
+    states : numpy.ndarray
+        (N, 3) lattice states (x [m], y [m], theta [rad]).
+    actions : numpy.ndarray
+        (N - 1,) action from each state: -1 right, 0 straight, +1 left.
+    times : numpy.ndarray
+        (N,) time at which each state is reached [s].
+    path : numpy.ndarray
+        (M, 3) the same path sampled along its arcs, at most ``path_spacing``
+        apart (x [m], y [m], theta [rad]).
+    length : float
+        Path length [m].
+    cost : float
+        Integral of the normalised terrain cost along the path [m].
+    travel_time : float
+        length / v [s].
+    resolution : int
+        Level i that produced the path.
+    heuristic : str
+    explored_states, generated_states : int
+        Over every level tried.
+    levels : list of dict
+        Per level: ``level``, ``found``, ``explored``, ``generated``,
+        ``heuristic_time`` [s], ``search_time`` [s], ``cost``.
+    tree : numpy.ndarray
+        (G, 4) parent state and action of every generated state, for drawing
+        the explored arcs (level that produced the path).
+    heuristic_time, search_time, planning_time : float
+        [s], over all levels.
+    step : float
+        Arc length of one action at ``resolution`` [m].
+    """
+
+    states: np.ndarray
+    actions: np.ndarray
+    times: np.ndarray
+    path: np.ndarray
+    length: float
+    cost: float
+    travel_time: float
+    resolution: int
+    heuristic: str
+    explored_states: int
+    generated_states: int
+    levels: list
+    tree: np.ndarray = field(repr=False)
+    heuristic_time: float = 0.0
+    search_time: float = 0.0
+    planning_time: float = 0.0
+    step: float = 0.0
+    rho: float = 0.0
+
+    def explored_arcs(self, samples: int = 6) -> np.ndarray:
+        """Every generated action as a polyline, (G, samples + 1, 2) [m]."""
+        out = np.empty((len(self.tree), samples + 1, 2))
+        for n, (x, y, theta, action) in enumerate(self.tree):
+            out[n] = arc_points(theta, int(action), self.step, self.rho, samples)[:, :2] + (x, y)
+        return out
+
+
+def sample_path(states: np.ndarray, actions: np.ndarray, step: float, rho: float,
+                spacing: float) -> np.ndarray:
+    """Sample a lattice path along its arcs, at most ``spacing`` apart [m]."""
+    n = max(1, math.ceil(step / spacing))
+    pieces = [states[:1]]
+    for (x, y, theta), action in zip(states[:-1], actions):
+        arc = arc_points(theta, int(action), step, rho, n)[1:]
+        arc[:, 0] += x
+        arc[:, 1] += y
+        pieces.append(arc)
+    path = np.concatenate(pieces)
+    path[:, 2] = wrap_angle(path[:, 2])
+    return path
+
+
+class Planner:
+    """Plans paths for one set of settings and keeps heuristics between plans.
+
+    Parameters
+    ----------
+    settings : PlannerSettings
+    """
+
+    def __init__(self, settings: PlannerSettings | None = None) -> None:
+        self.settings = settings or PlannerSettings()
+        self._cache_key = None
+        self._cache: dict[int, Heuristic] = {}
+
+    def goal_region(self, goal, lattice: Lattice) -> GoalRegion:
+        """The goal region of one level for a goal (x, y[, theta])."""
+        s = self.settings
+        half = s.goal_tolerance if s.goal_tolerance > 0 else lattice.dx / 2
+        heading = float(goal[2]) if s.goal_heading and len(goal) > 2 else None
+        if s.goal_heading and heading is None:
+            raise InvalidInput("goal_heading is set but the goal has no heading")
+        return GoalRegion(float(goal[0]), float(goal[1]), half, heading, s.goal_heading_tolerance)
+
+    def plan(self, world: World, start, goal, cancel=None) -> PlanResult:
+        """Plan from a start state to a goal position.
+
+        Parameters
+        ----------
+        world : World
+        start : sequence of float
+            (x [m], y [m], theta [rad]).
+        goal : sequence of float
+            (x [m], y [m]) or (x, y, theta [rad]); the heading is used only
+            when ``settings.goal_heading``.
+        cancel : object, optional
+            Anything with ``is_set()``; set it from another thread to cancel.
+
+        Raises
+        ------
+        InvalidInput, StartOutsideMap, GoalOutsideMap, StartInCollision,
+        GoalInCollision, NoPathFound, PlanningTimeout, PlanningCanceled
+        """
+        s = self.settings
+        start = _pose(start, "start", 3)
+        goal = _pose(goal, "goal", 2)
+        budget = Budget(s.max_planning_time, s.max_iterations, cancel)
+        _check_endpoints(world, start, goal)
+        key = (id(world), goal[:2], goal[2:] if s.goal_heading else (), s.goal_tolerance,
+               s.goal_heading_tolerance, s.heuristic, s.vehicle, s.sample_spacing)
+        if key != self._cache_key:
+            self._cache_key, self._cache = key, {}
+            self._cache_world = world  # keeps id(world) from being reused
+        spacing = min(s.sample_spacing, 0.9 * world.finest_resolution)
+        levels: list[dict] = []
+        best = None
+        total_heur = total_search = 0.0
+        last_error: PlannerError | None = None
+        for level in range(1, s.max_resolution + 1):
+            lattice = Lattice(s.vehicle, level, heading_offset=start[2], sample_spacing=spacing)
+            region = self.goal_region(goal, lattice)
+            try:
+                heuristic = self._cache.get(level)
+                if heuristic is None:
+                    heuristic = build_heuristic(s.heuristic, world, lattice, region, budget.check)
+                    self._cache[level] = heuristic
+                    total_heur += heuristic.build_time
+                outcome = astar(world, lattice, region, heuristic, start, budget, s.cost_model)
+            except NoPathFound as exc:
+                levels.append({"level": level, "found": False})
+                last_error = exc
+                continue
+            except PlannerError as exc:
+                if best is None:
+                    exc.explored_states, exc.generated_states = budget.expansions, budget.generated
+                    raise
+                break  # anytime: the budget ended a refinement; keep the best so far
+            total_search += outcome.search_time
+            levels.append({"level": level, "found": True, "explored": outcome.explored,
+                           "generated": outcome.generated, "heuristic_time": heuristic.build_time,
+                           "search_time": outcome.search_time, "cost": outcome.cost})
+            if best is None or outcome.cost < best[0].cost - 1e-9:
+                best = (outcome, lattice)
+            if not s.anytime:
+                break
+        if best is None:
+            raise NoPathFound(
+                f"no path up to resolution {s.max_resolution}: {last_error}; the goal may be "
+                f"unreachable for a car with turning radius {s.vehicle.min_turning_radius:.3f} m",
+                explored_states=budget.expansions, generated_states=budget.generated)
+        outcome, lattice = best
+        rho = s.vehicle.min_turning_radius
+        states = outcome.states.copy()
+        states[:, 2] = wrap_angle(states[:, 2])
+        n_steps = len(outcome.actions)
+        length = n_steps * lattice.step
+        return PlanResult(
+            states=states, actions=outcome.actions,
+            times=np.arange(n_steps + 1) * lattice.dt,
+            path=sample_path(states, outcome.actions, lattice.step, rho, s.path_spacing),
+            length=length, cost=outcome.cost, travel_time=length / s.vehicle.velocity,
+            resolution=lattice.level, heuristic=s.heuristic,
+            explored_states=budget.expansions, generated_states=budget.generated,
+            levels=levels, tree=outcome.tree, heuristic_time=total_heur,
+            search_time=total_search, planning_time=budget.elapsed(), step=lattice.step, rho=rho)
+
+
+def _pose(values, what: str, min_len: int) -> tuple[float, ...]:
+    try:
+        pose = tuple(float(v) for v in values)
+    except (TypeError, ValueError):
+        raise InvalidInput(f"{what} must be a list of numbers, got {values!r}") from None
+    if not min_len <= len(pose) <= 3:
+        raise InvalidInput(f"{what} must have {min_len} or 3 values, got {len(pose)}")
+    if not all(math.isfinite(v) for v in pose):
+        raise InvalidInput(f"{what} contains NaN or infinite values: {pose}")
+    return pose
+
+
+def _check_endpoints(world: World, start, goal) -> None:
+    if not world.inside_bounds(start[0], start[1]):
+        raise StartOutsideMap(f"start ({start[0]:.3f}, {start[1]:.3f}) is outside the map "
+                              f"bounds {tuple(round(b, 3) for b in world.bounds)}")
+    if not world.inside_bounds(goal[0], goal[1]):
+        raise GoalOutsideMap(f"goal ({goal[0]:.3f}, {goal[1]:.3f}) is outside the map "
+                             f"bounds {tuple(round(b, 3) for b in world.bounds)}")
+    if world.blocked_points(start[0], start[1]):
+        raise StartInCollision(f"start ({start[0]:.3f}, {start[1]:.3f}) is inside an obstacle")
+    if world.blocked_points(goal[0], goal[1]):
+        raise GoalInCollision(f"goal ({goal[0]:.3f}, {goal[1]:.3f}) is inside an obstacle")
+

@@ -1,0 +1,204 @@
+"""Scenario files: a world, a start, a goal and planner settings in one YAML file.
+
+Keys (lengths in m, angles in rad)::
+
+    name: exp1_open
+    description: free text
+    bounds: [xmin, ymin, xmax, ymax]      # optional with an occupancy map
+    vehicle: {velocity, wheelbase, max_steer}
+    start: [x, y, theta]
+    goal: [x, y]                          # optional third value: heading
+    default_cost: 1.0
+    obstacles: [[[x, y], ...], ...]       # polygons
+    terrain: [{cost, polygon: [[x, y], ...], label}]
+    occupancy: PATH/TO/MAP.yaml           # map_server map, relative to this file,
+      # or {image, resolution, origin, mode, negate, occupied_thresh, free_thresh}
+    terrain_mask: {map: PATH/TO/MASK.yaml, kind: speed_percent | cost}
+    map: {occupied_threshold: 65, allow_unknown: true, inflation_radius: 0.0}
+    planner: {heuristic, max_resolution, max_planning_time, max_iterations,
+              goal_tolerance, goal_heading, goal_heading_tolerance, anytime, cost_model}
+    paper: {...}                          # the paper's figures, for the reproduction table
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from .errors import InvalidInput
+from .maps import cost_mask_costs, load_map, speed_mask_costs
+from .planner import PlannerSettings
+from .terrain import CostGrid, TerrainModel, TerrainRegion, make_polygon
+from .vehicle import VehicleParams
+from .world import World
+
+_TOP_KEYS = {"name", "description", "bounds", "vehicle", "start", "goal", "default_cost", "obstacles",
+             "terrain", "occupancy", "terrain_mask", "map", "planner", "paper", "expect", "queries"}
+_MAP_KEYS = {"occupied_threshold", "allow_unknown", "inflation_radius"}
+_MASK_KINDS = ("speed_percent", "cost")
+
+
+@dataclass
+class Scenario:
+    """A loaded scenario.
+
+    Attributes
+    ----------
+    name : str
+    world : World
+    start : tuple of float
+        (x [m], y [m], theta [rad]).
+    goal : tuple of float
+        (x [m], y [m]) or (x, y, theta [rad]).
+    settings : PlannerSettings
+    raw : dict
+        The YAML content, for tools that republish it.
+    obstacles : list
+        Obstacle polygons as vertex lists [m].
+    terrain : list of dict
+        ``{cost, polygon, label}`` entries.
+    source : pathlib.Path or None
+    """
+
+    name: str
+    world: World
+    start: tuple
+    goal: tuple
+    settings: PlannerSettings
+    raw: dict = field(repr=False)
+    obstacles: list = field(default_factory=list, repr=False)
+    terrain: list = field(default_factory=list, repr=False)
+    source: Path | None = None
+
+    def with_settings(self, **changes) -> "Scenario":
+        """A copy with some planner settings replaced."""
+        return dataclasses.replace(self, settings=dataclasses.replace(self.settings, **changes))
+
+
+def _number_list(value, what: str, lengths) -> tuple:
+    if not isinstance(value, (list, tuple)) or len(value) not in lengths:
+        raise InvalidInput(f"{what} must be a list of {' or '.join(map(str, lengths))} numbers, got {value!r}")
+    try:
+        out = tuple(float(v) for v in value)
+    except (TypeError, ValueError):
+        raise InvalidInput(f"{what} must contain numbers, got {value!r}") from None
+    if not all(math.isfinite(v) for v in out):
+        raise InvalidInput(f"{what} contains NaN or infinite values: {value!r}")
+    return out
+
+
+def _fields_from(section, cls, what: str, rename=None) -> dict:
+    if section is None:
+        return {}
+    if not isinstance(section, dict):
+        raise InvalidInput(f"{what} must be a mapping, got {section!r}")
+    rename = rename or {}
+    names = {f.name for f in dataclasses.fields(cls)}
+    out = {}
+    for key, value in section.items():
+        name = rename.get(key, key)
+        if name not in names:
+            raise InvalidInput(f"{what}: unknown key {key!r}; known keys: {', '.join(sorted(names))}")
+        out[name] = value
+    return out
+
+
+def load_occupancy(spec, base: Path):
+    """The OccupancyGrid of a scenario's ``occupancy`` entry."""
+    if isinstance(spec, str):
+        return load_map(base / spec).grid
+    if isinstance(spec, dict) and "image" in spec:
+        # An inline map_server description: write it where load_map can read it.
+        meta = dict(spec)
+        meta["image"] = str((base / spec["image"]).resolve())
+        with tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False) as handle:
+            yaml.safe_dump(meta, handle)
+        try:
+            return load_map(handle.name).grid
+        finally:
+            Path(handle.name).unlink(missing_ok=True)
+    raise InvalidInput(f"occupancy must be a map YAML path or {{image, resolution, origin}}, got {spec!r}")
+
+
+def load_cost_mask(spec, base: Path) -> CostGrid:
+    """The cost grid of a scenario's ``terrain_mask`` entry."""
+    if not isinstance(spec, dict) or "map" not in spec:
+        raise InvalidInput(f"terrain_mask must be {{map: PATH, kind: speed_percent|cost}}, got {spec!r}")
+    kind = spec.get("kind", "speed_percent")
+    if kind not in _MASK_KINDS:
+        raise InvalidInput(f"terrain_mask.kind must be one of {', '.join(_MASK_KINDS)}, got {kind!r}")
+    grid = load_map(base / spec["map"]).grid
+    convert = speed_mask_costs if kind == "speed_percent" else cost_mask_costs
+    return CostGrid(convert(grid.data), grid.geometry)
+
+
+def scenario_from_dict(data: dict, base: Path = Path("."), source: Path | None = None) -> Scenario:
+    """Build a scenario from parsed YAML; see the module docstring for keys.
+
+    Raises
+    ------
+    InvalidInput
+        With the key that is wrong and why.
+    """
+    if not isinstance(data, dict):
+        raise InvalidInput("a scenario must be a YAML mapping")
+    unknown = set(data) - _TOP_KEYS
+    if unknown:
+        raise InvalidInput(f"unknown scenario keys: {', '.join(sorted(unknown))}")
+    for key in ("start", "goal"):
+        if key not in data:
+            raise InvalidInput(f"scenario is missing {key!r}")
+    name = str(data.get("name", source.stem if source else "scenario"))
+    vehicle = VehicleParams(**_fields_from(data.get("vehicle"), VehicleParams, "vehicle"))
+    planner = _fields_from(data.get("planner"), PlannerSettings, "planner")
+    planner.pop("vehicle", None)
+    settings = PlannerSettings(vehicle=vehicle, **planner)
+
+    obstacles_raw = data.get("obstacles") or []
+    terrain_raw = data.get("terrain") or []
+    if not isinstance(obstacles_raw, list) or not isinstance(terrain_raw, list):
+        raise InvalidInput("obstacles and terrain must be lists")
+    obstacles = [make_polygon(p, f"obstacle {n}") for n, p in enumerate(obstacles_raw)]
+    regions = []
+    for n, entry in enumerate(terrain_raw):
+        if not isinstance(entry, dict) or "polygon" not in entry or "cost" not in entry:
+            raise InvalidInput(f"terrain {n} must be {{cost, polygon, label}}, got {entry!r}")
+        label = str(entry.get("label", f"terrain {n}"))
+        try:
+            cost = float(entry["cost"])
+        except (TypeError, ValueError):
+            raise InvalidInput(f"terrain {n} ({label}): cost must be a number") from None
+        regions.append(TerrainRegion(make_polygon(entry["polygon"], f"terrain {n} ({label})"), cost, label))
+    mask = load_cost_mask(data["terrain_mask"], base) if data.get("terrain_mask") else None
+    default_cost = data.get("default_cost", 1.0)
+    if not isinstance(default_cost, (int, float)):
+        raise InvalidInput(f"default_cost must be a number, got {default_cost!r}")
+    terrain = TerrainModel(regions, mask, float(default_cost))
+    occupancy = load_occupancy(data["occupancy"], base) if data.get("occupancy") else None
+    map_opts = data.get("map") or {}
+    if not isinstance(map_opts, dict) or set(map_opts) - _MAP_KEYS:
+        raise InvalidInput(f"map options must be a mapping of {', '.join(sorted(_MAP_KEYS))}, got {map_opts!r}")
+    bounds = _number_list(data["bounds"], "bounds", (4,)) if data.get("bounds") is not None else None
+    if bounds is None and occupancy is None:
+        raise InvalidInput("scenario needs bounds (or an occupancy map whose extent is the world)")
+    world = World(bounds, obstacles, occupancy, terrain=terrain, **map_opts)
+    start = _number_list(data["start"], "start", (3,))
+    goal = _number_list(data["goal"], "goal", (2, 3))
+    return Scenario(name, world, start, goal, settings, data, obstacles_raw, terrain_raw, source)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Load and validate a scenario YAML file."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise InvalidInput(f"cannot read scenario {path}: {exc}") from None
+    except yaml.YAMLError as exc:
+        raise InvalidInput(f"scenario {path} is not valid YAML: {exc}") from None
+    return scenario_from_dict(data, path.parent, path)

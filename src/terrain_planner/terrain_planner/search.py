@@ -1,0 +1,258 @@
+"""A* over continuous Dubins states with a closed set on lattice cells (paper III-C).
+
+States keep their exact continuous position; their headings are always on the
+lattice (start heading + m dtheta).  A state is *explored* when taken from the
+open list, and a cell (column, row, heading m) is closed by the first state
+explored in it, so later arrivals there are dropped.
+
+Priority and eq. (5).  The paper writes f(q) = t(q) g(q) + h(q) with g its
+heuristic and h the length travelled.  We use the standard A* form
+f = g + h with g the terrain-weighted length travelled, the integral of t
+along the path (``cost_model="integral"``, the default): it ranks paths by
+what they cost, and with an admissible h it is optimal on the lattice.  The
+literal reading (``cost_model="paper_eq5"``) ranks by plain length + t(q) h(q),
+t taken at the state being ranked; it is offered to compare with the paper's
+tables, and the path's cost is still reported as the integral of t.
+
+Costs are kept as integers (micrometres) so that equal-cost paths tie exactly
+and the order of exploration is reproducible.  Ties in f go to the deeper
+state (larger g), which makes the search run straight down an exact heuristic.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import InvalidInput, NoPathFound, PlanningCanceled, PlanningTimeout
+from .heuristics import GoalRegion, Heuristic
+from .vehicle import ACTIONS, Lattice
+from .world import World
+
+#: Integer cost units per normalised metre.
+COST_SCALE = 1_000_000
+_INF = 1 << 62
+
+COST_MODELS = ("integral", "paper_eq5")
+
+
+class Budget:
+    """Time, expansion and cancellation limits shared by every level of a plan.
+
+    Parameters
+    ----------
+    max_time : float
+        Wall-clock budget [s] from construction.
+    max_expansions : int
+        Largest number of states explored over all levels.
+    cancel : object, optional
+        Anything with ``is_set()`` (a ``threading.Event``); set to cancel.
+    """
+
+    def __init__(self, max_time: float, max_expansions: int, cancel=None) -> None:
+        self.started = time.monotonic()
+        self.deadline = self.started + max_time
+        self.max_time = max_time
+        self.max_expansions = max_expansions
+        self.cancel = cancel
+        self.expansions = 0
+        self.generated = 0
+
+    def elapsed(self) -> float:
+        """Seconds since the budget started [s]."""
+        return time.monotonic() - self.started
+
+    def check(self) -> None:
+        """Raise if the plan must stop now."""
+        if self.cancel is not None and self.cancel.is_set():
+            raise PlanningCanceled("planning was canceled by a newer request",
+                                   explored_states=self.expansions, generated_states=self.generated)
+        if time.monotonic() > self.deadline:
+            raise PlanningTimeout(
+                f"planning time budget of {self.max_time:.3f} s ran out after exploring "
+                f"{self.expansions} states; raise max_planning_time or lower max_resolution",
+                explored_states=self.expansions, generated_states=self.generated)
+        if self.expansions >= self.max_expansions:
+            raise PlanningTimeout(
+                f"expansion budget of {self.max_expansions} states ran out; raise max_iterations",
+                explored_states=self.expansions, generated_states=self.generated)
+
+
+@dataclass
+class SearchOutcome:
+    """What one A* run at one level found.
+
+    Attributes
+    ----------
+    states : numpy.ndarray
+        (N, 3) lattice states (x [m], y [m], theta [rad]) from start to goal.
+    actions : numpy.ndarray
+        (N - 1,) action taken from each state (-1 right, 0 straight, +1 left).
+    cost : float
+        Integral of the normalised terrain cost along the path [m].
+    explored : int
+        States taken from the open list at this level.
+    generated : int
+        States put on the open list at this level, the start included.
+    tree : numpy.ndarray
+        (G, 4) every generated state's parent (x [m], y [m], theta [rad]) and
+        the action leading to it; the start is not included.
+    search_time : float
+        [s].
+    """
+
+    states: np.ndarray
+    actions: np.ndarray
+    cost: float
+    explored: int
+    generated: int
+    tree: np.ndarray = field(repr=False)
+    search_time: float = 0.0
+
+
+def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic,
+          start: tuple[float, float, float], budget: Budget,
+          cost_model: str = "integral") -> SearchOutcome:
+    """Search one resolution level.
+
+    Parameters
+    ----------
+    world : World
+    lattice : Lattice
+        Its ``heading_offset`` must equal the start heading.
+    goal : GoalRegion
+    heuristic : Heuristic
+        Built for this level (same dx).
+    start : tuple of float
+        (x [m], y [m], theta [rad]), assumed collision-free.
+    budget : Budget
+    cost_model : str
+        ``"integral"`` or ``"paper_eq5"`` (module docstring).
+
+    Raises
+    ------
+    NoPathFound
+        The open list emptied without reaching the goal.
+    PlanningTimeout, PlanningCanceled
+        From the budget.
+    """
+    if cost_model not in COST_MODELS:
+        raise InvalidInput(f"unknown cost_model {cost_model!r}; choose one of {', '.join(COST_MODELS)}")
+    started = time.perf_counter()
+    grid = heuristic.grid
+    nx, ny = grid.nx, grid.ny
+    x0, y0 = grid.origin
+    dx = grid.dx
+    K = lattice.n_headings
+    prims = lattice.primitives  # (K, 3, n + 1, 3)
+    rel = prims[:, :, :, :2]
+    ends = prims[:, :, -1, :2]
+    next_m = lattice.successor_heading
+    # Heuristic layer of every lattice heading (the heuristic grid is absolute).
+    layer_of = grid.heading_layer(lattice.heading(np.arange(K)))
+    h_values = heuristic.values
+    h_int = np.where(np.isfinite(h_values), np.rint(h_values * COST_SCALE), _INF).astype(np.int64)
+    terrain = world.terrain
+    uniform = terrain.is_uniform
+    step_cost = lattice.step * terrain.default_cost
+    literal = cost_model == "paper_eq5"
+    step_int = int(round(lattice.step * COST_SCALE))
+
+    xs, ys, ms, parents, acts, costs = [start[0]], [start[1]], [0], [-1], [0], [0]
+    closed = bytearray(grid.size)
+    ix0, iy0 = grid.cell_of(start[0], start[1])
+    h0 = int(h_int[iy0, ix0, layer_of[0]])
+    t0 = float(terrain.cost_at(np.array([start[0]]), np.array([start[1]]))[0]) if literal else 1.0
+    f0 = h0 if not literal else _scaled(t0, h0)
+    # (f, -rank, id): rank is the integer cost (or length) used for ordering.
+    open_list = [(f0, 0, 0)]
+    budget.generated += 1  # the start
+    explored = 0
+    hw = goal.half_width
+    gx, gy = goal.x, goal.y
+    while open_list:
+        f, neg_rank, sid = heapq.heappop(open_list)
+        x, y, m = xs[sid], ys[sid], ms[sid]
+        ix = min(max(int((x - x0) // dx), 0), nx - 1)
+        iy = min(max(int((y - y0) // dx), 0), ny - 1)
+        cell = (iy * nx + ix) * K + m
+        if closed[cell]:
+            continue
+        budget.check()
+        closed[cell] = 1
+        explored += 1
+        budget.expansions += 1
+        if abs(x - gx) <= hw and abs(y - gy) <= hw and (
+                goal.heading is None or goal.contains(x, y, float(lattice.heading(m)))):
+            return _outcome(sid, xs, ys, ms, parents, acts, costs, lattice, explored,
+                            len(xs), time.perf_counter() - started)
+        pts = rel[m] + (x, y)  # (3, n + 1, 2)
+        free = ~world.blocked_polylines(pts)
+        if not free.any():
+            continue
+        if uniform:
+            edge = np.full(3, step_cost)
+        else:
+            mid = 0.5 * (pts[:, 1:] + pts[:, :-1])
+            t = terrain.cost_at(mid[..., 0], mid[..., 1])
+            edge = lattice.step * t.mean(axis=1)
+            free &= np.isfinite(edge)
+        end = ends[m] + (x, y)
+        cx = np.clip(((end[:, 0] - x0) // dx).astype(np.int64), 0, nx - 1)
+        cy = np.clip(((end[:, 1] - y0) // dx).astype(np.int64), 0, ny - 1)
+        mk = next_m[m]
+        h_next = h_int[cy, cx, layer_of[mk]]
+        cells = (cy * nx + cx) * K + mk
+        g_here = costs[sid]
+        rank_here = -neg_rank
+        for a in range(3):
+            if not free[a] or closed[cells[a]]:
+                continue
+            g = g_here + int(round(edge[a] * COST_SCALE))
+            if literal:
+                rank = rank_here + step_int
+                t_here = float(terrain.cost_at(end[a:a + 1, 0], end[a:a + 1, 1])[0]) if not uniform else 1.0
+                f_next = rank + _scaled(t_here, int(h_next[a]))
+            else:
+                rank = g
+                f_next = g + int(h_next[a])
+            nid = len(xs)
+            xs.append(float(end[a, 0]))
+            ys.append(float(end[a, 1]))
+            ms.append(int(mk[a]))
+            parents.append(sid)
+            acts.append(ACTIONS[a])
+            costs.append(g)
+            budget.generated += 1
+            heapq.heappush(open_list, (min(f_next, _INF), -rank, nid))
+    raise NoPathFound(
+        f"no path at resolution {lattice.level} after exploring {explored} states "
+        f"(every reachable cell was searched)",
+        explored_states=budget.expansions, generated_states=budget.generated)
+
+
+def _scaled(t: float, h: int) -> int:
+    return _INF if h >= _INF else int(round(t * h))
+
+
+def _outcome(goal_id, xs, ys, ms, parents, acts, costs, lattice, explored, generated,
+             search_time) -> SearchOutcome:
+    chain = []
+    sid = goal_id
+    while sid >= 0:
+        chain.append(sid)
+        sid = parents[sid]
+    chain.reverse()
+    states = np.array([(xs[s], ys[s], float(lattice.heading(ms[s]))) for s in chain])
+    actions = np.array([acts[s] for s in chain[1:]], dtype=np.int64)
+    ids = np.arange(1, len(xs))
+    par = np.array(parents[1:], dtype=np.int64)
+    tree = np.column_stack([np.asarray(xs)[par], np.asarray(ys)[par],
+                            lattice.heading(np.asarray(ms)[par]), np.asarray(acts)[ids]]) \
+        if len(ids) else np.zeros((0, 4))
+    return SearchOutcome(states, actions, costs[goal_id] / COST_SCALE, explored, generated,
+                         tree, search_time)

@@ -1,0 +1,196 @@
+"""Terrain cost t(q): polygon regions tested exactly, plus an optional cost grid.
+
+Overlaps resolve to the highest cost: a point's cost is the maximum over every
+region that covers it (boundary included) and the cost-grid cell under it, and
+``default_cost`` only where nothing covers it.  A cost-grid cell of +inf is
+impassable and acts as an obstacle.  All costs are divided by the smallest
+finite cost present, so the cheapest terrain costs 1 and a path's cost is never
+less than its length, which keeps the heuristics' lower bounds.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from .errors import InvalidInput
+from .grids import GridGeometry, Raster
+
+
+def make_polygon(points, what: str) -> Polygon:
+    """Build and check a simple polygon from (x [m], y [m]) vertices.
+
+    Raises
+    ------
+    InvalidInput
+        Fewer than three points, non-finite coordinates, zero area or a
+        self-intersecting outline.
+    """
+    try:
+        coords = np.asarray(points, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInput(f"{what}: vertices must be [x, y] pairs of numbers ({exc})") from None
+    if coords.ndim != 2 or coords.shape[1] != 2:
+        raise InvalidInput(f"{what}: vertices must be a list of [x, y] pairs, got shape {coords.shape}")
+    if len(coords) >= 2 and np.array_equal(coords[0], coords[-1]):
+        coords = coords[:-1]  # a closed ring repeats its first vertex
+    if len(coords) < 3:
+        raise InvalidInput(f"{what}: a polygon needs at least 3 vertices, got {len(coords)}")
+    if not np.isfinite(coords).all():
+        raise InvalidInput(f"{what}: vertices contain NaN or infinite values")
+    polygon = Polygon(coords)
+    if polygon.area <= 0:
+        raise InvalidInput(f"{what}: polygon has zero area (collinear or repeated vertices)")
+    if not polygon.is_valid:
+        reason = shapely.is_valid_reason(polygon)
+        raise InvalidInput(f"{what}: polygon is not simple ({reason})")
+    return polygon
+
+
+@dataclass(frozen=True)
+class TerrainRegion:
+    """A polygon of uniform traversal cost.
+
+    Parameters
+    ----------
+    polygon : shapely.geometry.Polygon
+        The region [m].
+    cost : float
+        Relative traversal cost, finite and > 0 (1 = plain ground).
+    label : str
+        Name shown to users.
+    """
+
+    polygon: Polygon
+    cost: float
+    label: str = ""
+
+
+@dataclass(frozen=True)
+class CostGrid:
+    """A per-cell terrain cost layer.
+
+    Parameters
+    ----------
+    costs : numpy.ndarray
+        (height, width) relative costs, row 0 at the origin; each > 0 and
+        either finite or +inf (impassable).
+    geometry : GridGeometry
+        Placement in the world.
+    """
+
+    costs: np.ndarray
+    geometry: GridGeometry
+
+
+class TerrainModel:
+    """Evaluates normalised terrain cost at world points.
+
+    Parameters
+    ----------
+    regions : sequence of TerrainRegion
+    cost_grid : CostGrid or None
+    default_cost : float
+        Cost where no region or grid cell applies, finite and > 0.
+    """
+
+    def __init__(self, regions=(), cost_grid: CostGrid | None = None,
+                 default_cost: float = 1.0) -> None:
+        if not (isinstance(default_cost, (int, float)) and math.isfinite(default_cost) and default_cost > 0):
+            raise InvalidInput(f"default_cost must be a finite number > 0, got {default_cost!r}")
+        self.regions = tuple(regions)
+        for n, region in enumerate(self.regions):
+            if not (math.isfinite(region.cost) and region.cost > 0):
+                raise InvalidInput(
+                    f"terrain region {n} ({region.label or 'unlabelled'}): cost must be finite and > 0, "
+                    f"got {region.cost}")
+        self.cost_grid = cost_grid
+        finite = [default_cost] + [r.cost for r in self.regions]
+        self._grid: Raster | None = None
+        self.impassable: Raster | None = None
+        if cost_grid is not None:
+            costs = np.asarray(cost_grid.costs, dtype=float)
+            if costs.shape != (cost_grid.geometry.height, cost_grid.geometry.width):
+                raise InvalidInput(
+                    f"cost grid has {costs.shape} values, expected (height, width) = "
+                    f"({cost_grid.geometry.height}, {cost_grid.geometry.width})")
+            if np.isnan(costs).any() or (costs <= 0).any() or np.isneginf(costs).any():
+                raise InvalidInput("cost grid values must be > 0 (or +inf for impassable); found NaN or <= 0")
+            finite_cells = costs[np.isfinite(costs)]
+            if finite_cells.size:
+                finite.append(float(finite_cells.min()))
+            # -1 marks "outside the grid", below every real cost.
+            self._grid = Raster(costs, cost_grid.geometry, outside=-1.0)
+            blocked = np.isinf(costs)
+            if blocked.any():
+                self.impassable = Raster(blocked, cost_grid.geometry, outside=False)
+        #: Raw cost that normalises to 1 (the cheapest terrain present).
+        self.min_cost = float(min(finite))
+        self.default_cost = default_cost / self.min_cost
+        self._costs = np.array([r.cost for r in self.regions]) / self.min_cost
+        self._tree = shapely.STRtree([r.polygon for r in self.regions]) if self.regions else None
+        for region in self.regions:
+            shapely.prepare(region.polygon)
+
+    @property
+    def is_uniform(self) -> bool:
+        """True when every point costs the same (no regions, no grid)."""
+        return not self.regions and self.cost_grid is None
+
+    def cost_at(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """Normalised cost at world points; +inf where impassable.
+
+        Parameters
+        ----------
+        xs, ys : numpy.ndarray
+            Coordinates [m], any matching shapes.
+        """
+        xs = np.asarray(xs, dtype=float)
+        ys = np.asarray(ys, dtype=float)
+        best = np.full(xs.shape, -1.0)
+        if self._tree is not None:
+            points = shapely.points(xs.ravel(), ys.ravel())
+            hit_point, hit_region = self._tree.query(points, predicate="intersects")
+            flat = best.reshape(-1)
+            np.maximum.at(flat, hit_point, self._costs[hit_region])
+        if self._grid is not None:
+            best = np.maximum(best, self._grid.at(xs, ys) / self.min_cost)
+        return np.where(best < 0, self.default_cost, best)
+
+    def cost_on_grid(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """Normalised cost at the nodes of a regular grid.
+
+        Faster than :meth:`cost_at` on large grids: each region is tested only
+        on the block of nodes inside its bounding box.
+
+        Parameters
+        ----------
+        xs : numpy.ndarray
+            (nx,) increasing x coordinates [m].
+        ys : numpy.ndarray
+            (ny,) increasing y coordinates [m].
+
+        Returns
+        -------
+        numpy.ndarray
+            (ny, nx) costs, +inf where impassable.
+        """
+        best = np.full((len(ys), len(xs)), -1.0)
+        for region, cost in zip(self.regions, self._costs):
+            x0, y0, x1, y1 = region.polygon.bounds
+            c0, c1 = np.searchsorted(xs, x0, side="left"), np.searchsorted(xs, x1, side="right")
+            r0, r1 = np.searchsorted(ys, y0, side="left"), np.searchsorted(ys, y1, side="right")
+            if c0 >= c1 or r0 >= r1:
+                continue
+            gx, gy = np.meshgrid(xs[c0:c1], ys[r0:r1])
+            inside = shapely.intersects_xy(region.polygon, gx, gy)
+            block = best[r0:r1, c0:c1]
+            block[inside] = np.maximum(block[inside], cost)
+        if self._grid is not None:
+            gx, gy = np.meshgrid(xs, ys)
+            best = np.maximum(best, self._grid.at(gx, gy) / self.min_cost)
+        return np.where(best < 0, self.default_cost, best)

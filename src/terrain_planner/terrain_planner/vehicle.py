@@ -1,0 +1,222 @@
+"""Dubins-car kinematics and the per-resolution motion lattice (paper eq. 1-4).
+
+The vehicle drives forward only at a constant speed v and picks one of three
+angular velocities omega in {-v/rho, 0, +v/rho} for one time step dt.  Every
+action is integrated exactly: a turning action is a circular arc of radius rho,
+the straight action a segment, so successor states never drift off the arc.
+
+Resolution level i (paper eq. 2-4)::
+
+    dtheta = 2 pi / (4 i)                       [rad]
+    dt     = L dtheta / (v tan(phi_max))        [s]   (each turn sweeps dtheta)
+    step   = v dt = rho dtheta                  [m]   (arc length of any action)
+    dx     = step                               [m]   (cell size of the lattice)
+
+Choice of dx: the paper writes ``dx = dt / i`` without units.  We read it as
+``dx = v dt(1) / i``: the distance one action covers at level 1, divided by i,
+which equals the action length at level i.  At i = 1 this is 0.8978 m for the
+TXT-1, so the goal region (a dx square) admits exactly the ten-step, 8.98 m
+path of the paper's open scenario, and one straight action moves one cell.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from .errors import InvalidInput
+
+#: Steering actions: right, straight, left (sign of omega).
+ACTIONS = (-1, 0, 1)
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """A car-like robot modelled as a Dubins vehicle.
+
+    Parameters
+    ----------
+    velocity : float
+        Constant forward speed v [m/s], > 0.
+    wheelbase : float
+        Distance L between front and rear axles [m], > 0.
+    max_steer : float
+        Maximum steering angle phi_max [rad], in (0, pi/2).
+    """
+
+    velocity: float = 1.0
+    wheelbase: float = 0.33
+    max_steer: float = math.pi / 6
+
+    def __post_init__(self) -> None:
+        for name in ("velocity", "wheelbase", "max_steer"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise InvalidInput(f"vehicle.{name} must be a finite number, got {value!r}")
+        if self.velocity <= 0:
+            raise InvalidInput(f"vehicle.velocity must be > 0 m/s, got {self.velocity}")
+        if self.wheelbase <= 0:
+            raise InvalidInput(f"vehicle.wheelbase must be > 0 m, got {self.wheelbase}")
+        if not 0 < self.max_steer < math.pi / 2:
+            raise InvalidInput(
+                f"vehicle.max_steer must be in (0, pi/2) rad, got {self.max_steer}")
+
+    @property
+    def min_turning_radius(self) -> float:
+        """Minimum turning radius rho = L / tan(phi_max) [m]."""
+        return self.wheelbase / math.tan(self.max_steer)
+
+
+def wrap_angle(theta):
+    """Wrap an angle or array of angles to [-pi, pi) [rad]."""
+    return (np.asarray(theta) + np.pi) % (2 * np.pi) - np.pi
+
+
+def propagate(x: float, y: float, theta: float, action: int, length: float,
+              rho: float) -> tuple[float, float, float]:
+    """Integrate the Dubins kinematics exactly over an arc length.
+
+    Parameters
+    ----------
+    x, y : float
+        Start position [m].
+    theta : float
+        Start heading [rad].
+    action : int
+        -1 (turn right), 0 (straight) or +1 (turn left).
+    length : float
+        Arc length travelled, v * t [m].
+    rho : float
+        Turning radius [m].
+
+    Returns
+    -------
+    tuple of float
+        End state (x [m], y [m], theta [rad]).
+    """
+    if action == 0:
+        return x + length * math.cos(theta), y + length * math.sin(theta), theta
+    dtheta = action * length / rho
+    end = theta + dtheta
+    # Exact circular arc: centre at rho to the left (action +1) or right (-1).
+    x_end = x + action * rho * (math.sin(end) - math.sin(theta))
+    y_end = y - action * rho * (math.cos(end) - math.cos(theta))
+    return x_end, y_end, end
+
+
+def arc_points(theta: float, action: int, length: float, rho: float,
+               n: int) -> np.ndarray:
+    """Points along one action, relative to its start position.
+
+    Returns
+    -------
+    numpy.ndarray
+        (n + 1, 3) array of (dx [m], dy [m], theta [rad]) at arc lengths
+        0, length/n, ..., length.
+    """
+    s = np.linspace(0.0, length, n + 1)
+    if action == 0:
+        return np.column_stack([s * math.cos(theta), s * math.sin(theta),
+                                np.full_like(s, theta)])
+    heading = theta + action * s / rho
+    return np.column_stack([action * rho * (np.sin(heading) - math.sin(theta)),
+                            -action * rho * (np.cos(heading) - math.cos(theta)),
+                            heading])
+
+
+@dataclass(frozen=True)
+class Lattice:
+    """The motion lattice of one resolution level i.
+
+    Parameters
+    ----------
+    vehicle : VehicleParams
+        The car.
+    level : int
+        Resolution level i >= 1.
+    heading_offset : float
+        Heading of lattice index 0 [rad]: the start heading, so that every state
+        the search reaches has a heading exactly on the lattice.
+    sample_spacing : float
+        Largest distance between consecutive collision / terrain samples along
+        an action [m].
+    """
+
+    vehicle: VehicleParams
+    level: int
+    heading_offset: float = 0.0
+    sample_spacing: float = 0.05
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.level, int) or self.level < 1:
+            raise InvalidInput(f"resolution level must be an integer >= 1, got {self.level!r}")
+        if not self.sample_spacing > 0:
+            raise InvalidInput(f"sample_spacing must be > 0 m, got {self.sample_spacing}")
+
+    @property
+    def n_headings(self) -> int:
+        """Number of headings 4 i."""
+        return 4 * self.level
+
+    @property
+    def dtheta(self) -> float:
+        """Angular resolution 2 pi / (4 i) [rad]."""
+        return 2 * math.pi / self.n_headings
+
+    @property
+    def dt(self) -> float:
+        """Duration of one action, L dtheta / (v tan(phi_max)) [s]."""
+        v = self.vehicle
+        return v.wheelbase * self.dtheta / (v.velocity * math.tan(v.max_steer))
+
+    @property
+    def step(self) -> float:
+        """Arc length of one action, v dt [m]."""
+        return self.vehicle.velocity * self.dt
+
+    @property
+    def dx(self) -> float:
+        """Cell size of the (x, y) grid [m]; see the module docstring."""
+        return self.step
+
+    @property
+    def samples_per_action(self) -> int:
+        """Number of sample intervals along one action."""
+        return max(2, math.ceil(self.step / self.sample_spacing))
+
+    def heading(self, index):
+        """Heading [rad] of lattice heading index (int or array)."""
+        return self.heading_offset + np.asarray(index) * self.dtheta
+
+    def heading_index(self, theta):
+        """Nearest lattice heading index in [0, 4i) of a heading [rad]."""
+        k = np.rint((np.asarray(theta) - self.heading_offset) / self.dtheta).astype(np.int64)
+        return k % self.n_headings
+
+    @cached_property
+    def primitives(self) -> np.ndarray:
+        """Samples of every action from every heading, relative to its start.
+
+        Returns
+        -------
+        numpy.ndarray
+            (4i, 3, n + 1, 3) array indexed [heading index, action + 1, sample]
+            of (dx [m], dy [m], theta [rad]); sample n is the end state.
+        """
+        rho = self.vehicle.min_turning_radius
+        n = self.samples_per_action
+        out = np.empty((self.n_headings, len(ACTIONS), n + 1, 3))
+        for k in range(self.n_headings):
+            theta = float(self.heading(k))
+            for a_index, action in enumerate(ACTIONS):
+                out[k, a_index] = arc_points(theta, action, self.step, rho, n)
+        return out
+
+    @cached_property
+    def successor_heading(self) -> np.ndarray:
+        """(4i, 3) lattice heading index after each action from each heading."""
+        k = np.arange(self.n_headings)[:, None]
+        return (k + np.array(ACTIONS)[None, :]) % self.n_headings

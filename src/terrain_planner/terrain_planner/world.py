@@ -1,0 +1,158 @@
+"""The world the car drives in: bounds, obstacles and terrain.
+
+Obstacles come as polygons (tested exactly with shapely) and/or an occupancy
+grid in the ROS convention (0 free .. 100 occupied, -1 unknown).  Impassable
+cost-grid cells count as obstacles too.  The robot is a point, as in the paper:
+inflate obstacles by the robot's size before planning (``inflation_radius``
+does it for you).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from scipy import ndimage
+
+from .errors import InvalidInput
+from .grids import GridGeometry, Raster
+from .terrain import TerrainModel
+
+
+@dataclass(frozen=True)
+class OccupancyGrid:
+    """An occupancy layer read by attribute from a map, as plain data.
+
+    Parameters
+    ----------
+    data : numpy.ndarray
+        (height, width) int values in -1..100 (-1 unknown), row 0 at the origin.
+    geometry : GridGeometry
+        Placement in the world (the origin must not be rotated).
+    """
+
+    data: np.ndarray
+    geometry: GridGeometry
+
+
+def _check_bounds(bounds) -> tuple[float, float, float, float]:
+    try:
+        xmin, ymin, xmax, ymax = (float(v) for v in bounds)
+    except (TypeError, ValueError):
+        raise InvalidInput(f"bounds must be [xmin, ymin, xmax, ymax] in m, got {bounds!r}") from None
+    if not all(math.isfinite(v) for v in (xmin, ymin, xmax, ymax)):
+        raise InvalidInput(f"bounds must be finite, got {bounds!r}")
+    if xmax <= xmin or ymax <= ymin:
+        raise InvalidInput(f"bounds must have xmax > xmin and ymax > ymin, got {bounds!r}")
+    return xmin, ymin, xmax, ymax
+
+
+class World:
+    """Obstacles and terrain, with vectorised collision queries.
+
+    Parameters
+    ----------
+    bounds : sequence of float or None
+        (xmin, ymin, xmax, ymax) [m]; everything outside is forbidden.  When
+        None, the occupancy grid's extent (required then).
+    obstacles : sequence of shapely.geometry.Polygon
+        Forbidden regions [m].
+    occupancy : OccupancyGrid or None
+        Occupancy layer.
+    occupied_threshold : int
+        Cells with a value >= this (1..100) are obstacles.
+    allow_unknown : bool
+        Whether unknown (-1) cells may be driven through, as Nav2's
+        ``allow_unknown``.
+    terrain : TerrainModel or None
+        Terrain costs; uniform cost 1 when None.
+    inflation_radius : float
+        Obstacles grow by this much [m] (robot half-width plus margin).
+    """
+
+    def __init__(self, bounds=None, obstacles=(), occupancy: OccupancyGrid | None = None,
+                 occupied_threshold: int = 65, allow_unknown: bool = True,
+                 terrain: TerrainModel | None = None, inflation_radius: float = 0.0) -> None:
+        if bounds is None:
+            if occupancy is None:
+                raise InvalidInput("a world needs bounds or an occupancy grid")
+            bounds = occupancy.geometry.bounds
+        self.bounds = _check_bounds(bounds)
+        if not (math.isfinite(inflation_radius) and inflation_radius >= 0):
+            raise InvalidInput(f"inflation_radius must be >= 0 m, got {inflation_radius}")
+        if not 1 <= int(occupied_threshold) <= 100:
+            raise InvalidInput(f"occupied_threshold must be in 1..100, got {occupied_threshold}")
+        self.terrain = terrain if terrain is not None else TerrainModel()
+        self.obstacles = tuple(obstacles)
+        self.occupancy = occupancy
+        union = shapely.union_all(self.obstacles) if self.obstacles else None
+        if union is not None and inflation_radius > 0:
+            union = union.buffer(inflation_radius)
+        if union is not None:
+            shapely.prepare(union)
+        self._union = union
+        self._occupied: Raster | None = None
+        if occupancy is not None:
+            data = np.asarray(occupancy.data)
+            g = occupancy.geometry
+            if data.shape != (g.height, g.width):
+                raise InvalidInput(
+                    f"occupancy data has shape {data.shape}, expected (height, width) = ({g.height}, {g.width})")
+            blocked = data >= occupied_threshold
+            if not allow_unknown:
+                blocked |= data < 0
+            if inflation_radius > 0 and blocked.any():
+                r = int(math.ceil(inflation_radius / g.resolution))
+                yy, xx = np.mgrid[-r:r + 1, -r:r + 1]
+                disk = (xx * xx + yy * yy) * g.resolution ** 2 <= inflation_radius ** 2
+                blocked = ndimage.binary_dilation(blocked, structure=disk)
+            # Beyond the grid's edge is unknown space.
+            self._occupied = Raster(blocked, g, outside=not allow_unknown)
+        self._rasters = [r for r in (self._occupied, self.terrain.impassable) if r is not None]
+
+    @property
+    def finest_resolution(self) -> float:
+        """Smallest cell size of any raster layer [m], or inf without rasters."""
+        return min((r.geometry.resolution for r in self._rasters), default=math.inf)
+
+    def inside_bounds(self, xs, ys) -> np.ndarray:
+        """Whether points lie inside the world's bounds."""
+        xmin, ymin, xmax, ymax = self.bounds
+        xs = np.asarray(xs)
+        ys = np.asarray(ys)
+        return (xs >= xmin) & (xs <= xmax) & (ys >= ymin) & (ys <= ymax)
+
+    def blocked_points(self, xs, ys) -> np.ndarray:
+        """Whether each point is outside the bounds or inside an obstacle."""
+        xs = np.asarray(xs, dtype=float)
+        ys = np.asarray(ys, dtype=float)
+        blocked = ~self.inside_bounds(xs, ys)
+        if self._union is not None:
+            blocked |= shapely.intersects_xy(self._union, xs, ys)
+        for raster in self._rasters:
+            blocked |= raster.at(xs, ys)
+        return blocked
+
+    def blocked_polylines(self, points: np.ndarray) -> np.ndarray:
+        """Whether each polyline leaves the bounds or touches an obstacle.
+
+        Parameters
+        ----------
+        points : numpy.ndarray
+            (m, n, 2) vertices [m], consecutive ones no further apart than the
+            finest raster cell.
+
+        Returns
+        -------
+        numpy.ndarray
+            (m,) bool.
+        """
+        blocked = ~self.inside_bounds(points[..., 0], points[..., 1]).all(axis=-1)
+        for raster in self._rasters:
+            blocked |= raster.any_on_polylines(points)
+        if self._union is not None:
+            lines = shapely.linestrings(points)
+            blocked |= shapely.intersects(self._union, lines)
+        return blocked
