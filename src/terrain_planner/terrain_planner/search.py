@@ -1,9 +1,13 @@
 """A* over continuous Dubins states with a closed set on lattice cells (paper III-C).
 
 States keep their exact continuous position; their headings are always on the
-lattice (start heading + m dtheta).  A state is *explored* when taken from the
-open list, and a cell (column, row, heading m) is closed by the first state
-explored in it, so later arrivals there are dropped.
+lattice (start heading + m dtheta).  Each cell (column, row, heading m) holds
+at most one state: a state is put on the open list only if it reaches its
+cell more cheaply than any state before it, and is *explored* when taken from
+the open list unless a cheaper one has replaced it meanwhile.  With h = 0 or a
+consistent h this is the classic closed set (no cell is explored twice); with
+the paper's inexact wavefront heuristics a cell may be reopened by a cheaper
+arrival, which keeps their paths close to Dijkstra's.
 
 Priority and eq. (5).  The paper writes f(q) = t(q) g(q) + h(q) with g its
 heuristic and h the length travelled.  We use the standard A* form
@@ -163,13 +167,15 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     step_int = int(round(lattice.step * COST_SCALE))
 
     xs, ys, ms, parents, acts, costs = [start[0]], [start[1]], [0], [-1], [0], [0]
-    closed = bytearray(grid.size)
+    # Best rank (integer cost, or length for paper_eq5) that reached each cell.
+    best = np.full(grid.size, _INF, dtype=np.int64)
     ix0, iy0 = grid.cell_of(start[0], start[1])
     h0 = int(h_int[iy0, ix0, layer_of[0]])
     t0 = float(terrain.cost_at(np.array([start[0]]), np.array([start[1]]))[0]) if literal else 1.0
     f0 = h0 if not literal else _scaled(t0, h0)
     # (f, -rank, id): rank is the integer cost (or length) used for ordering.
     open_list = [(f0, 0, 0)]
+    best[(iy0 * nx + ix0) * K] = 0
     budget.generated += 1  # the start
     explored = 0
     hw = goal.half_width
@@ -180,10 +186,9 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
         ix = min(max(int((x - x0) // dx), 0), nx - 1)
         iy = min(max(int((y - y0) // dx), 0), ny - 1)
         cell = (iy * nx + ix) * K + m
-        if closed[cell]:
-            continue
+        if -neg_rank > best[cell]:
+            continue  # a cheaper state reached this cell after this one was queued
         budget.check()
-        closed[cell] = 1
         explored += 1
         budget.expansions += 1
         if abs(x - gx) <= hw and abs(y - gy) <= hw and (
@@ -210,15 +215,17 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
         g_here = costs[sid]
         rank_here = -neg_rank
         for a in range(3):
-            if not free[a] or closed[cells[a]]:
+            if not free[a]:
                 continue
             g = g_here + int(round(edge[a] * COST_SCALE))
+            rank = rank_here + step_int if literal else g
+            if rank >= best[cells[a]]:
+                continue
+            best[cells[a]] = rank
             if literal:
-                rank = rank_here + step_int
                 t_here = float(terrain.cost_at(end[a:a + 1, 0], end[a:a + 1, 1])[0]) if not uniform else 1.0
                 f_next = rank + _scaled(t_here, int(h_next[a]))
             else:
-                rank = g
                 f_next = g + int(h_next[a])
             nid = len(xs)
             xs.append(float(end[a, 0]))

@@ -1,0 +1,181 @@
+"""Command line: ``python -m terrain_planner plan|reproduce``.
+
+``plan SCENARIO.yaml`` plans one scenario and prints a summary (or one JSON
+object with ``--json``); it exits 0 when a path was found, 1 when planning
+failed and 2 when the scenario itself is invalid.  ``reproduce`` runs the
+paper's eight scenarios with every heuristic and writes a Markdown table beside
+the paper's figures and one PNG per run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .errors import InvalidInput, PlannerError
+from .heuristics import HEURISTICS
+from .planner import Planner, PlanResult
+from .scenario import Scenario, load_scenario
+
+#: The scenarios of the paper's section IV, in its order.
+PAPER_SCENARIOS = ("exp1_open", "exp1_two_terrains", "exp1_three_terrains", "exp1_four_terrains",
+                   "exp2_obstacles", "exp2_small_area", "exp2_large_area", "exp2_large_soft_area")
+
+
+def result_json(result: PlanResult | None, scenario: Scenario, error: PlannerError | None = None) -> dict:
+    """The JSON object ``plan --json`` prints (units in the key names)."""
+    s = scenario.settings
+    if result is None:
+        return {"found": False, "status": error.status, "message": str(error), "scenario": scenario.name,
+                "heuristic": s.heuristic, "explored_states": error.explored_states,
+                "generated_states": error.generated_states, "resolution": 0, "length_m": None,
+                "travel_time_s": None, "cost": None, "path": [], "states": []}
+    return {
+        "found": True, "status": "SUCCESS", "message": "path found", "scenario": scenario.name,
+        "length_m": result.length, "travel_time_s": result.travel_time, "cost": result.cost,
+        "explored_states": result.explored_states, "generated_states": result.generated_states,
+        "resolution": result.resolution, "heuristic": result.heuristic, "cost_model": s.cost_model,
+        "heuristic_time_s": result.heuristic_time, "search_time_s": result.search_time,
+        "planning_time_s": result.planning_time, "step_m": result.step, "levels": result.levels,
+        "path": result.path.round(4).tolist(),
+        "states": [{"x": float(x), "y": float(y), "theta": float(t), "time_s": float(ts),
+                    "action": int(result.actions[n]) if n < len(result.actions) else None}
+                   for n, ((x, y, t), ts) in enumerate(zip(result.states, result.times))],
+    }
+
+
+def _apply_overrides(scenario: Scenario, args) -> Scenario:
+    changes = {}
+    if args.heuristic:
+        changes["heuristic"] = args.heuristic
+    if args.max_resolution:
+        changes["max_resolution"] = args.max_resolution
+    if getattr(args, "cost_model", None):
+        changes["cost_model"] = args.cost_model
+    if getattr(args, "anytime", False):
+        changes["anytime"] = True
+    return scenario.with_settings(**changes) if changes else scenario
+
+
+def cmd_plan(args) -> int:
+    try:
+        scenario = _apply_overrides(load_scenario(args.scenario), args)
+    except InvalidInput as exc:
+        if args.json:
+            print(json.dumps({"found": False, "status": exc.status, "message": str(exc)}))
+        else:
+            print(f"invalid scenario: {exc}", file=sys.stderr)
+        return 2
+    result, error = None, None
+    try:
+        result = Planner(scenario.settings).plan(scenario.world, scenario.start, scenario.goal)
+    except PlannerError as exc:
+        error = exc
+    if args.plot:
+        from .plotting import plot_plan
+        plot_plan(args.plot, scenario.world, scenario.start, scenario.goal, result,
+                  title=f"{scenario.name} ({scenario.settings.heuristic})")
+    if args.json:
+        print(json.dumps(result_json(result, scenario, error)))
+    elif result is None:
+        print(f"{scenario.name}: {error.status}: {error}")
+    else:
+        print(f"{scenario.name}: path found with {result.heuristic} heuristic at resolution {result.resolution}")
+        print(f"  length {result.length:.2f} m, travel time {result.travel_time:.2f} s, cost {result.cost:.2f}")
+        print(f"  explored {result.explored_states} states, generated {result.generated_states}, "
+              f"planning {result.planning_time * 1000:.1f} ms (heuristic {result.heuristic_time * 1000:.1f} ms, "
+              f"search {result.search_time * 1000:.1f} ms)")
+        if args.plot:
+            print(f"  picture: {args.plot}")
+    return 0 if result is not None else 1
+
+
+def cmd_reproduce(args) -> int:
+    from .plotting import plot_plan
+
+    scenario_dir = Path(args.scenarios)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for name in PAPER_SCENARIOS:
+        base = load_scenario(scenario_dir / f"{name}.yaml")
+        paper = base.raw.get("paper", {})
+        heuristics = ("manhattan", "dubins", "reeds_shepp", "none") if name.startswith("exp1") else ("dubins", "none")
+        for cost_model in ("integral", "paper_eq5"):
+            for heuristic in heuristics:
+                scenario = base.with_settings(heuristic=heuristic, cost_model=cost_model)
+                try:
+                    r = Planner(scenario.settings).plan(scenario.world, scenario.start, scenario.goal)
+                except PlannerError as exc:
+                    rows.append(f"| {name} | {heuristic} | {cost_model} | {exc.status} | | | | | | |")
+                    continue
+                if cost_model == "integral":
+                    png = out / f"{name}_{heuristic}.png"
+                    plot_plan(png, scenario.world, scenario.start, scenario.goal, r,
+                              title=f"{name}, {heuristic}: {r.length:.2f} m, {r.generated_states} generated")
+                steps = len(r.actions)
+                paper_states = paper.get("explored_states_dijkstra" if heuristic == "none" else "explored_states", "")
+                rows.append(
+                    f"| {name} | {heuristic} | {cost_model} | {r.length:.2f} | {(steps - 1) * r.step:.2f} | "
+                    f"{r.cost:.2f} | {r.explored_states} | {r.generated_states} | "
+                    f"{paper.get('length_m', '')} / {paper.get('time_s', '')} | {paper_states} |")
+    header = [
+        "# Reproduction of Drews, Macharet and Campos, section IV",
+        "",
+        "Ours: length [m]; time [s] as the paper counts it, (steps - 1) * dt (see ../shared/seeds/NOTES.md);",
+        "cost = integral of the normalised terrain cost [m]; explored = states taken from the open list;",
+        "generated = states put on it (the start included), which is what the paper's 'explored states'",
+        "counts (31 = 1 + 3 x 10 in the open case). Paper: length / time and its explored-state figure.",
+        "",
+        "| scenario | heuristic | cost model | length m | time s | cost | explored | generated | paper length / time | paper states |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    table = out / "reproduction.md"
+    table.write_text("\n".join(header + rows) + "\n")
+    print("\n".join(header[7:] + rows))
+    print(f"\nwrote {table} and {len(list(out.glob('*.png')))} pictures in {out}")
+    return 0
+
+
+def _default_scenarios() -> str:
+    here = Path(__file__).resolve()
+    for candidate in (Path.cwd() / "config" / "scenarios", here.parents[3] / "config" / "scenarios"):
+        if candidate.is_dir():
+            return str(candidate)
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        return str(Path(get_package_share_directory("terrain_planner")) / "config" / "scenarios")
+    except Exception:  # noqa: BLE001 - no ROS index: fall back to the working directory
+        return "config/scenarios"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m terrain_planner",
+                                     description="Terrain-aware multiresolution A* for a Dubins car.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    plan = sub.add_parser("plan", help="plan one scenario file")
+    plan.add_argument("scenario", help="scenario YAML file")
+    plan.add_argument("--heuristic", choices=HEURISTICS, help="none = Dijkstra baseline")
+    plan.add_argument("--max-resolution", type=int, help="highest resolution level i")
+    plan.add_argument("--cost-model", choices=("integral", "paper_eq5"))
+    plan.add_argument("--anytime", action="store_true", help="keep refining while time lasts")
+    plan.add_argument("--json", action="store_true", help="print one JSON object")
+    plan.add_argument("--plot", metavar="OUT.png", help="draw the result")
+    plan.set_defaults(func=cmd_plan)
+    rep = sub.add_parser("reproduce", help="run the paper's experiments")
+    rep.add_argument("--out", default="out/reproduce", help="output directory")
+    rep.add_argument("--scenarios", default=None, help="directory of the scenario files")
+    rep.set_defaults(func=cmd_reproduce)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    if getattr(args, "scenarios", "") is None:
+        args.scenarios = _default_scenarios()
+    return args.func(args)
+
+
+

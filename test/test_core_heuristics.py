@@ -1,0 +1,120 @@
+"""Wavefront heuristics on small hand-checked grids, and against scipy's Dijkstra."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from core_helpers import box, region, world_with
+from terrain_planner.heuristics import CellGrid, GoalRegion, _moves, build_heuristic, cell_costs
+from terrain_planner.vehicle import Lattice, VehicleParams
+
+LATTICE = Lattice(VehicleParams(), 1)
+S = LATTICE.step
+E, N, W, SOUTH = 0, 1, 2, 3
+
+
+def open_world(cells=7):
+    return world_with(bounds=(0, 0, cells * S, cells * S))
+
+
+def goal_at(ix, iy, half=None):
+    return GoalRegion((ix + 0.5) * S, (iy + 0.5) * S, S / 2 if half is None else half)
+
+
+def test_manhattan_counts_four_connected_steps_for_every_heading():
+    h = build_heuristic("manhattan", open_world(), LATTICE, goal_at(3, 3))
+    for (ix, iy) in [(0, 0), (3, 3), (6, 2), (1, 5)]:
+        assert h.values[iy, ix] == pytest.approx(np.full(4, S * (abs(ix - 3) + abs(iy - 3))))
+
+
+def test_dubins_follows_the_cars_moves():
+    h = build_heuristic("dubins", open_world(), LATTICE, goal_at(3, 3))
+    v = h.values
+    assert v[3, 3, :] == pytest.approx(np.zeros(4))
+    assert v[3, 2, E] == pytest.approx(S)       # straight ahead into the goal
+    assert v[2, 3, N] == pytest.approx(S)       # straight up into the goal
+    assert v[2, 2, E] == pytest.approx(S)       # a left quarter turn ends one cell up-right
+    assert v[4, 2, E] == pytest.approx(S)       # a right quarter turn ends one cell down-right
+    assert v[3, 1, E] == pytest.approx(2 * S)
+    # Facing away from the goal costs a turn-around: more than driving past it.
+    assert v[3, 4, E] > 2 * S
+    assert v[3, 4, W] == pytest.approx(S)
+
+
+def test_reeds_shepp_may_reverse_and_never_exceeds_dubins():
+    world = open_world()
+    rs = build_heuristic("reeds_shepp", world, LATTICE, goal_at(3, 3)).values
+    db = build_heuristic("dubins", world, LATTICE, goal_at(3, 3)).values
+    assert rs[3, 4, E] == pytest.approx(S)      # back up one cell
+    assert np.all(rs <= db + 1e-9)
+
+
+def test_chebyshev_is_steps_ignoring_everything():
+    world = world_with(bounds=(0, 0, 7 * S, 7 * S), obstacles=[box(2 * S, 0, 2.5 * S, 6 * S)])
+    h = build_heuristic("chebyshev", world, LATTICE, goal_at(3, 3, half=0.4 * S)).values
+    assert h[0, 0, 0] == pytest.approx(3 * S)
+    assert h[6, 3, 2] == pytest.approx(3 * S)
+
+
+def test_obstacles_and_terrain_shape_the_wavefront():
+    # A wall between start column and goal column, open at the top; and a costly cell.
+    world = world_with(bounds=(0, 0, 7 * S, 7 * S), obstacles=[box(2 * S, 0, 3 * S, 5 * S)])
+    h = build_heuristic("manhattan", world, LATTICE, goal_at(4, 0)).values[..., 0]
+    assert np.isinf(h[0, 2])                               # inside the wall
+    assert h[0, 1] == pytest.approx(S * (5 + 3 + 5))       # up, over, down
+    costly = world_with(bounds=(0, 0, 7 * S, 7 * S), regions=[region(3.0, 2 * S, 0, 3 * S, 7 * S)])
+    hc = build_heuristic("manhattan", costly, LATTICE, goal_at(4, 0)).values[..., 0]
+    # Crossing the t=3 column: entering and leaving it cost (1+3)/2 steps each.
+    assert hc[0, 1] == pytest.approx(S * (2 + 2 + 1))
+
+
+@pytest.mark.parametrize("name", ["manhattan", "dubins", "reeds_shepp"])
+def test_bucket_wavefront_equals_scipy_dijkstra(name):
+    rng = np.random.default_rng(7)
+    lattice = Lattice(VehicleParams(), 2)
+    regions = [region(float(rng.uniform(1.5, 5)), *xy, *(xy + rng.uniform(0.5, 2, 2)))
+               for xy in rng.uniform(0, 6, (6, 2))]
+    obstacles = [box(*xy, *(xy + rng.uniform(0.3, 1.0, 2))) for xy in rng.uniform(0, 7, (5, 2))]
+    world = world_with(bounds=(0, 0, 8, 6), obstacles=obstacles, regions=regions)
+    goal = GoalRegion(7.0, 5.0, lattice.dx / 2)
+    h = build_heuristic(name, world, lattice, goal)
+    grid = h.grid if name != "manhattan" else CellGrid(h.grid.origin, h.grid.dx, h.grid.nx, h.grid.ny, 1)
+    # The same graph, written out edge by edge, for scipy.
+    t = cell_costs(world, grid)
+    rows, cols = goal.seed_ranges(grid)
+    goal_t = t[rows, cols]
+    t[rows, cols] = np.where(np.isinf(goal_t), 1.0, goal_t)
+    from_heading, di, dj = _moves(name, grid, lattice)
+    K = grid.n_headings
+    src, dst, wgt = [], [], []
+    for iy in range(grid.ny):
+        for ix in range(grid.nx):
+            for k in range(K):
+                for m in range(from_heading.shape[0]):
+                    ux, uy = ix - di[m, k], iy - dj[m, k]
+                    if 0 <= ux < grid.nx and 0 <= uy < grid.ny:
+                        w = lattice.step * 0.5 * (t[uy, ux] + t[iy, ix])
+                        if np.isfinite(w):
+                            # Edge from the goal side, so one run gives cost-to-go.
+                            src.append((iy * grid.nx + ix) * K + k)
+                            dst.append((uy * grid.nx + ux) * K + from_heading[m, k])
+                            wgt.append(w)
+    graph = coo_matrix((wgt, (src, dst)), shape=(grid.size, grid.size)).tocsr()
+    gy, gx, gk = np.meshgrid(np.arange(rows.start, rows.stop), np.arange(cols.start, cols.stop),
+                             np.arange(K), indexing="ij")
+    seeds = ((gy * grid.nx + gx) * K + gk).ravel()
+    expected = dijkstra(graph, directed=True, indices=seeds, min_only=True).reshape(grid.ny, grid.nx, K)
+    ours = h.values if name != "manhattan" else h.values[..., :1]
+    finite = np.isfinite(expected)
+    assert np.array_equal(finite, np.isfinite(ours))
+    assert ours[finite] == pytest.approx(expected[finite], rel=1e-9)
+
+
+def test_goal_heading_restricts_the_seed_layers():
+    goal = GoalRegion(3.5 * S, 3.5 * S, S / 2, heading=math.pi / 2, heading_tolerance=0.1)
+    h = build_heuristic("dubins", open_world(), LATTICE, goal).values
+    assert h[3, 3, N] == 0.0
+    assert h[3, 3, E] > 0.0

@@ -1,0 +1,211 @@
+"""A*, Dijkstra, terrain choices, multiresolution, budgets and typed errors."""
+
+import math
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from core_helpers import assert_valid, box, region, world_with
+from terrain_planner.errors import (GoalInCollision, GoalOutsideMap, InvalidInput, NoPathFound,
+                                    PlanningCanceled, PlanningTimeout, StartInCollision, StartOutsideMap)
+from terrain_planner.grids import GridGeometry
+from terrain_planner.planner import Planner, PlannerSettings
+from terrain_planner.terrain import CostGrid, TerrainModel, TerrainRegion, make_polygon
+from terrain_planner.world import OccupancyGrid, World
+
+START, GOAL = (1.0, 5.0, 0.0), (10.0, 5.0)
+
+
+def plan(world, start=START, goal=GOAL, **settings):
+    s = PlannerSettings(**settings)
+    result = Planner(s).plan(world, start, goal)
+    assert_valid(result, world, start, goal, s)
+    return result
+
+
+def test_open_field_is_ten_straight_steps():
+    r = plan(world_with())
+    assert r.length == pytest.approx(8.978, abs=1e-3)
+    assert list(r.actions) == [0] * 10
+    assert r.generated_states == 31 and r.explored_states == 11
+    assert r.travel_time == pytest.approx(r.length)
+    assert np.diff(r.times) == pytest.approx(np.full(10, 0.8978), abs=1e-4)
+    gaps = np.hypot(*np.diff(r.path[:, :2], axis=0).T)
+    assert gaps.max() <= 0.1
+
+
+def test_dijkstra_explores_far_more_than_a_star():
+    astar = plan(world_with())
+    dijkstra = plan(world_with(), heuristic="none")
+    assert dijkstra.cost == pytest.approx(astar.cost)
+    assert dijkstra.generated_states > 10 * astar.generated_states
+
+
+WORLDS = {
+    "costly block": world_with(regions=[region(6.0, 4, 3.5, 7, 6.5)]),
+    "costly band": world_with(regions=[region(2.0, 5, 0, 6, 10)]),
+    "obstacle": world_with(obstacles=[box(5, 3.5, 6, 6.5)]),
+    "obstacle and mud": world_with(obstacles=[box(5, 4, 6, 10)], regions=[region(3.0, 3, 0, 8, 3)]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(WORLDS))
+def test_admissible_heuristic_matches_dijkstra_exactly(name):
+    world = WORLDS[name]
+    assert plan(world, heuristic="chebyshev").cost == plan(world, heuristic="none").cost
+
+
+@pytest.mark.parametrize("name", [
+    pytest.param(n, marks=pytest.mark.xfail(strict=True, reason="the Dubins wavefront is not a lower bound: "
+                                            "it misjudges the dip under the wall and ends 9% above Dijkstra"))
+    if n == "obstacle and mud" else n for n in sorted(WORLDS)])
+def test_default_heuristic_is_within_five_percent_of_dijkstra(name):
+    world = WORLDS[name]
+    assert plan(world).cost <= 1.05 * plan(world, heuristic="none").cost
+
+
+def test_detours_round_costly_terrain_when_cheaper():
+    r = plan(WORLDS["costly block"], heuristic="none")
+    inside = (r.path[:, 0] > 4) & (r.path[:, 0] < 7) & (r.path[:, 1] > 3.5) & (r.path[:, 1] < 6.5)
+    assert not inside.any()
+    assert r.cost == pytest.approx(r.length)
+
+
+def test_crosses_costly_terrain_when_cheaper():
+    r = plan(WORLDS["costly band"])
+    assert r.length == pytest.approx(8.978, abs=1e-3)   # straight through: the band spans the map
+    assert r.cost == pytest.approx(r.length + 1.0 * 1.0, abs=0.05)  # 1 m of band at t = 2
+
+
+def test_cost_is_normalised_by_the_cheapest_terrain():
+    cheap = world_with(default_cost=2.0, regions=[region(4.0, 4, 3.5, 7, 6.5)])
+    r = plan(cheap)
+    assert r.cost >= r.length - 1e-9
+
+
+def test_multiresolution_threads_a_gap_the_coarse_lattice_cannot():
+    world = world_with(bounds=(0, 0, 12, 6), obstacles=[box(6, 0, 6.3, 2.0), box(6, 2.4, 6.3, 6)])
+    with pytest.raises(NoPathFound):
+        Planner(PlannerSettings(max_resolution=1)).plan(world, (1, 3, 0), (10, 3))
+    r = plan(world, start=(1, 3, 0), goal=(10, 3), max_resolution=3)
+    assert r.resolution == 2
+    assert [lv["found"] for lv in r.levels] == [False, True]
+    assert r.explored_states == sum(lv.get("explored", 0) for lv in r.levels) + \
+        (r.explored_states - r.levels[-1]["explored"])
+
+
+def test_anytime_keeps_the_cheapest_level():
+    world = world_with(obstacles=[box(5, 3.0, 6, 7.0)])
+    first = plan(world, max_resolution=3)
+    anytime = plan(world, max_resolution=3, anytime=True, max_planning_time=30.0)
+    assert len(anytime.levels) == 3
+    assert anytime.cost <= first.cost
+    assert anytime.cost == min(lv["cost"] for lv in anytime.levels if lv["found"])
+
+
+def test_goal_heading_is_met():
+    goal = (10.0, 5.0, math.pi / 2)
+    s = PlannerSettings(goal_heading=True, goal_heading_tolerance=0.2, max_resolution=2)
+    r = Planner(s).plan(world_with(), START, goal)
+    assert abs(math.remainder(r.states[-1, 2] - math.pi / 2, 2 * math.pi)) <= 0.2 + 1e-9
+
+
+def test_occupancy_grid_paths_avoid_occupied_cells():
+    geometry = GridGeometry(240, 200, 0.05, (0.0, 0.0))
+    data = np.zeros((200, 240), dtype=np.int8)
+    data[60:140, 100:120] = 100      # a 1 x 4 m block in the way
+    data[0:200, 170:174] = -1        # unknown strip: forbidden below
+    world = World(None, occupancy=OccupancyGrid(data, geometry), allow_unknown=True)
+    s = PlannerSettings()
+    r = Planner(s).plan(world, START, GOAL)
+    assert_valid(r, world, START, GOAL, s)
+    strict = World(None, occupancy=OccupancyGrid(data, geometry), allow_unknown=False)
+    with pytest.raises(NoPathFound):
+        Planner(PlannerSettings(max_resolution=1)).plan(strict, START, GOAL)
+
+
+def test_expansion_budget_raises():
+    with pytest.raises(PlanningTimeout, match="expansion budget"):
+        Planner(PlannerSettings(max_iterations=5, heuristic="none")).plan(world_with(), START, GOAL)
+
+
+def big_world():
+    rng = np.random.default_rng(3)
+    return world_with(bounds=(0, 0, 60, 60),
+                      regions=[region(float(rng.uniform(1.5, 4)), *xy, *(xy + 4)) for xy in rng.uniform(0, 55, (20, 2))],
+                      obstacles=[box(30, 0, 31, 58)])
+
+
+@pytest.mark.parametrize("budget", [0.05, 0.3])
+def test_time_budget_raises_within_bounds(budget):
+    settings = PlannerSettings(max_planning_time=budget, max_resolution=6, heuristic="none")
+    started = time.monotonic()
+    with pytest.raises(PlanningTimeout, match="time budget"):
+        Planner(settings).plan(big_world(), (1, 1, 0), (59, 1))
+    assert time.monotonic() - started <= budget + 0.05
+
+
+def test_cancel_from_another_thread_stops_quickly():
+    cancel = threading.Event()
+    timer = threading.Timer(0.1, cancel.set)
+    timer.start()
+    started = time.monotonic()
+    with pytest.raises(PlanningCanceled):
+        Planner(PlannerSettings(max_planning_time=30, max_resolution=6, heuristic="none")).plan(
+            big_world(), (1, 1, 0), (59, 1), cancel=cancel)
+    assert time.monotonic() - started < 0.1 + 0.05
+
+
+BAD = [
+    (StartOutsideMap, dict(start=(-1, 5, 0))),
+    (GoalOutsideMap, dict(goal=(13, 5))),
+    (StartInCollision, dict(start=(5.5, 5, 0))),
+    (GoalInCollision, dict(goal=(5.2, 4.8))),
+    (InvalidInput, dict(start=(float("nan"), 5, 0))),
+    (InvalidInput, dict(goal=(10, float("inf")))),
+    (InvalidInput, dict(start=(1, 5))),
+]
+
+
+@pytest.mark.parametrize("error,change", BAD, ids=[f"{e.__name__}-{sorted(c)[0]}" for e, c in BAD])
+def test_bad_requests_raise_typed_errors(error, change):
+    world = world_with(obstacles=[box(5, 4, 6, 6)])
+    args = dict(start=START, goal=GOAL) | change
+    with pytest.raises(error) as info:
+        Planner().plan(world, args["start"], args["goal"])
+    assert str(info.value)  # a message a user can act on
+
+
+BAD_INPUTS = {
+    "two-point polygon": lambda: make_polygon([[0, 0], [1, 1]], "p"),
+    "self-intersecting polygon": lambda: make_polygon([[0, 0], [1, 1], [1, 0], [0, 1]], "p"),
+    "NaN vertex": lambda: make_polygon([[0, 0], [1, float("nan")], [1, 0]], "p"),
+    "zero area polygon": lambda: make_polygon([[0, 0], [1, 1], [2, 2]], "p"),
+    "negative cost": lambda: TerrainModel([TerrainRegion(make_polygon([[0, 0], [1, 0], [1, 1]], "p"), -1.0)]),
+    "zero default cost": lambda: TerrainModel(default_cost=0.0),
+    "cost grid wrong size": lambda: TerrainModel(cost_grid=CostGrid(np.ones((3, 4)), GridGeometry(3, 3, 0.1))),
+    "cost grid NaN": lambda: TerrainModel(cost_grid=CostGrid(np.full((3, 3), np.nan), GridGeometry(3, 3, 0.1))),
+    "zero resolution": lambda: GridGeometry(3, 3, 0.0),
+    "occupancy wrong size": lambda: World(None, occupancy=OccupancyGrid(np.zeros((2, 2)), GridGeometry(3, 3, 0.1))),
+    "inverted bounds": lambda: World((0, 0, -1, 5)),
+    "unknown heuristic": lambda: PlannerSettings(heuristic="astar"),
+    "negative time budget": lambda: PlannerSettings(max_planning_time=-1.0),
+    "zero resolution levels": lambda: PlannerSettings(max_resolution=0),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_INPUTS))
+def test_invalid_input_is_rejected_before_planning(name):
+    with pytest.raises(InvalidInput):
+        BAD_INPUTS[name]()
+
+
+def test_warm_replan_reuses_the_heuristic():
+    world = WORLDS["obstacle and mud"]
+    planner = Planner()
+    cold = planner.plan(world, START, GOAL)
+    warm = planner.plan(world, (2.0, 2.0, 0.5), GOAL)
+    assert cold.heuristic_time > 0 and warm.heuristic_time == 0.0
+    assert_valid(warm, world, (2.0, 2.0, 0.5), GOAL, planner.settings)

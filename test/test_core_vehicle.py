@@ -1,0 +1,65 @@
+"""Exact Dubins kinematics and the per-level lattice."""
+
+import math
+
+import numpy as np
+import pytest
+
+from terrain_planner.errors import InvalidInput
+from terrain_planner.vehicle import ACTIONS, Lattice, VehicleParams, arc_points, propagate
+
+TXT1 = VehicleParams(1.0, 0.33, math.pi / 6)
+
+
+def test_txt1_radius_and_step():
+    assert TXT1.min_turning_radius == pytest.approx(0.5716, abs=1e-4)
+    lattice = Lattice(TXT1, 1)
+    assert lattice.dtheta == pytest.approx(math.pi / 2)
+    assert lattice.dt == pytest.approx(0.8978, abs=1e-4)
+    assert lattice.step == pytest.approx(0.8978, abs=1e-4)
+    assert lattice.dx == pytest.approx(lattice.step)
+    for level in (2, 3, 4):
+        assert Lattice(TXT1, level).dx == pytest.approx(lattice.dx / level)
+
+
+@pytest.mark.parametrize("action", ACTIONS)
+def test_quarter_turns_are_exact(action):
+    rho = TXT1.min_turning_radius
+    x, y, theta = propagate(0.0, 0.0, 0.0, action, rho * math.pi / 2, rho)
+    if action == 0:
+        assert (x, y) == pytest.approx((rho * math.pi / 2, 0.0))
+    else:
+        assert (x, y, theta) == pytest.approx((rho, action * rho, action * math.pi / 2))
+
+
+@pytest.mark.parametrize("action", (-1, 1))
+@pytest.mark.parametrize("theta", (0.0, 0.7, -2.5))
+def test_arcs_keep_the_minimum_radius(action, theta):
+    rho = TXT1.min_turning_radius
+    pts = arc_points(theta, action, 1.3, rho, 50)
+    centre = np.array([-action * rho * math.sin(theta), action * rho * math.cos(theta)])
+    assert np.hypot(*(pts[:, :2] - centre).T) == pytest.approx(np.full(51, rho))
+    # Heading is the tangent: it changes at exactly 1 / rho per metre.
+    assert np.diff(pts[:, 2]) == pytest.approx(np.full(50, action * 1.3 / 50 / rho))
+
+
+@pytest.mark.parametrize("level", (1, 2, 3, 4))
+def test_primitives_land_on_lattice_headings(level):
+    offset = 0.3
+    lattice = Lattice(TXT1, level, heading_offset=offset)
+    prims = lattice.primitives
+    for k in range(lattice.n_headings):
+        for a_index, action in enumerate(ACTIONS):
+            end_heading = prims[k, a_index, -1, 2]
+            assert end_heading == pytest.approx(offset + (k + action) * lattice.dtheta)
+            assert lattice.successor_heading[k, a_index] == (k + action) % lattice.n_headings
+            # Arc length of every action is one step: check along the samples.
+            seg = np.diff(prims[k, a_index, :, :2], axis=0)
+            assert np.hypot(*seg.T).sum() == pytest.approx(lattice.step, rel=1e-3)
+
+
+@pytest.mark.parametrize("kwargs", [dict(velocity=0.0), dict(wheelbase=-1.0), dict(max_steer=0.0),
+                                    dict(max_steer=math.pi / 2), dict(velocity=float("nan"))])
+def test_bad_vehicles_are_rejected(kwargs):
+    with pytest.raises(InvalidInput):
+        VehicleParams(**kwargs)

@@ -1,0 +1,118 @@
+"""Every scenario file in config/scenarios/ loads, plans and passes the validator."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from core_helpers import assert_valid
+from terrain_planner.errors import InvalidInput
+from terrain_planner.planner import Planner
+from terrain_planner.scenario import load_scenario, scenario_from_dict
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = sorted((ROOT / "config" / "scenarios").glob("*.yaml"))
+
+
+def region_named(scenario, label):
+    from shapely.geometry import Polygon
+    for entry in scenario.terrain:
+        if entry.get("label") == label:
+            return Polygon(entry["polygon"])
+    raise KeyError(label)
+
+
+def inside(result, polygon):
+    import shapely
+    return shapely.intersects_xy(polygon, result.path[:, 0], result.path[:, 1])
+
+
+def test_the_table_is_not_empty():
+    assert len(SCENARIOS) >= 8
+
+
+@pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
+def test_scenario_plans_and_meets_its_expectations(path):
+    scenario = load_scenario(path)
+    result = Planner(scenario.settings).plan(scenario.world, scenario.start, scenario.goal)
+    assert_valid(result, scenario.world, scenario.start, scenario.goal, scenario.settings)
+    expect = scenario.raw.get("expect", {})
+    if "length_m" in expect:
+        assert result.length == pytest.approx(expect["length_m"], abs=1e-3)
+    if "resolution" in expect:
+        assert result.resolution == expect["resolution"]
+    if "side" in expect:
+        mid_y = 0.5 * (scenario.world.bounds[1] + scenario.world.bounds[3])
+        far = result.path[np.argmax(np.abs(result.path[:, 1] - mid_y)), 1]
+        assert (far > mid_y) == (expect["side"] == "top")
+    if "avoids" in expect:
+        assert not inside(result, region_named(scenario, expect["avoids"])).any()
+    if "crosses" in expect:
+        assert inside(result, region_named(scenario, expect["crosses"])).any()
+    if "same_path_as" in expect:
+        other = load_scenario(path.parent / f"{expect['same_path_as']}.yaml")
+        ref = Planner(other.settings).plan(other.world, other.start, other.goal)
+        assert result.length == pytest.approx(ref.length)
+
+
+def test_soft_area_is_crossed_and_hard_one_avoided():
+    soft = load_scenario(ROOT / "config/scenarios/exp2_large_soft_area.yaml")
+    hard = load_scenario(ROOT / "config/scenarios/exp2_large_area.yaml")
+    r_soft = Planner(soft.settings).plan(soft.world, soft.start, soft.goal)
+    r_hard = Planner(hard.settings).plan(hard.world, hard.start, hard.goal)
+    assert inside(r_soft, region_named(soft, "large t=1.5")).any()
+    assert not inside(r_hard, region_named(hard, "large t=3")).any()
+    assert r_hard.length > r_soft.length
+
+
+@pytest.mark.parametrize("data,needle", [
+    ({"goal": [1, 1]}, "start"),
+    ({"start": [1, 1, 0], "goal": [2, 2]}, "bounds"),
+    ({"start": [1, 1, 0], "goal": [2, 2], "bounds": [0, 0, 5, 5], "terrain": [{"cost": 2, "polygon": [[0, 0], [1, 1]]}]},
+     "at least 3"),
+    ({"start": [1, 1, 0], "goal": [2, 2], "bounds": [0, 0, 5, 5], "planner": {"heuristc": "dubins"}}, "unknown key"),
+    ({"start": [1, "x", 0], "goal": [2, 2], "bounds": [0, 0, 5, 5]}, "numbers"),
+    ({"start": [1, 1, 0], "goal": [2, 2], "bounds": [0, 0, 5, 5], "colour": "red"}, "unknown scenario keys"),
+])
+def test_bad_scenarios_name_the_problem(data, needle):
+    with pytest.raises(InvalidInput, match=needle):
+        scenario_from_dict(data)
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "terrain_planner", *args], capture_output=True, text=True,
+                          timeout=120, cwd=ROOT)
+
+
+def test_cli_json_open_case():
+    done = run_cli("plan", "config/scenarios/exp1_open.yaml", "--json")
+    assert done.returncode == 0, done.stderr
+    out = json.loads(done.stdout)
+    assert out["found"] and out["status"] == "SUCCESS"
+    assert out["length_m"] == pytest.approx(8.978, abs=1e-3)
+    for key in ("travel_time_s", "cost", "explored_states", "generated_states", "resolution", "heuristic",
+                "heuristic_time_s", "search_time_s", "planning_time_s", "path", "states"):
+        assert key in out
+    path = np.array(out["path"])
+    assert np.hypot(*np.diff(path[:, :2], axis=0).T).max() <= 0.1
+    assert len(out["states"]) == 11 and out["states"][0]["action"] == 0
+
+
+def test_cli_failure_is_json_and_non_zero(tmp_path):
+    blocked = tmp_path / "blocked.yaml"
+    blocked.write_text("start: [1, 1, 0]\ngoal: [4, 1]\nbounds: [0, 0, 5, 2]\n"
+                       "obstacles: [[[2.5, 0], [3, 0], [3, 2], [2.5, 2]]]\nplanner: {max_resolution: 2}\n")
+    done = run_cli("plan", str(blocked), "--json", "--heuristic", "none")
+    assert done.returncode == 1
+    out = json.loads(done.stdout)
+    assert out["found"] is False and out["status"] == "NO_PATH" and out["message"]
+
+
+def test_cli_plot_writes_a_png(tmp_path):
+    png = tmp_path / "exp2.png"
+    done = run_cli("plan", "config/scenarios/exp2_large_area.yaml", "--plot", str(png))
+    assert done.returncode == 0, done.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
