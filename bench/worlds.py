@@ -1,0 +1,84 @@
+"""Benchmark worlds generated from a fixed seed (no binary maps in the repository)."""
+
+from __future__ import annotations
+
+import numpy as np
+from shapely.geometry import Polygon
+
+from terrain_planner.grids import GridGeometry
+from terrain_planner.terrain import CostGrid, TerrainModel, TerrainRegion
+from terrain_planner.world import OccupancyGrid, World
+
+
+def field_100m(seed: int = 2026, as_grid: bool = False):
+    """100 x 100 m at 0.1 m: scattered obstacles, a long wall with one gap, ~30 terrain polygons.
+
+    Returns
+    -------
+    tuple
+        (occupancy values (1000, 1000) int8, GridGeometry, TerrainModel, start, goal)
+    """
+    rng = np.random.default_rng(seed)
+    res, n = 0.1, 1000
+    geometry = GridGeometry(n, n, res, (0.0, 0.0))
+    occ = np.zeros((n, n), dtype=np.int8)
+    for _ in range(40):
+        cx, cy = rng.integers(50, 950, 2)
+        w, h = rng.integers(5, 30, 2)
+        occ[cy:cy + h, cx:cx + w] = 100
+    occ[0:620, 500:510] = 100        # the wall at x = 50 m, open from y = 62 m ...
+    occ[680:1000, 500:510] = 100     # ... to 68 m
+    occ[0:60, 0:60] = 0              # keep start and goal corners clear
+    occ[940:1000, 940:1000] = 0
+    regions = []
+    for k in range(30):
+        cx, cy = rng.uniform(5, 95, 2)
+        r = rng.uniform(2, 6)
+        angles = np.sort(rng.uniform(0, 2 * np.pi, 7))
+        radii = r * rng.uniform(0.6, 1.0, 7)
+        poly = Polygon(np.column_stack([cx + radii * np.cos(angles), cy + radii * np.sin(angles)]))
+        regions.append(TerrainRegion(poly, float(rng.uniform(1.5, 5.0)), f"patch {k}"))
+    if as_grid:
+        xs = (np.arange(n) + 0.5) * res
+        costs = TerrainModel(regions).cost_on_grid(xs, xs)
+        terrain = TerrainModel([], CostGrid(costs.astype(np.float32), geometry))
+    else:
+        terrain = TerrainModel(regions)
+    return occ, geometry, terrain, (3.0, 3.0, 0.0), (97.0, 97.0)
+
+
+def maze_50m(seed: int = 7):
+    """50 x 50 m at 0.05 m: a grid maze whose corridors are 1.3 m wide (a little over 2 rho)."""
+    rng = np.random.default_rng(seed)
+    res, n = 0.05, 1000
+    cell, wall = 1.6, 0.3                       # corridor 1.3 m between 0.3 m walls
+    cells = int(50 // cell)
+    occ = np.full((n, n), 100, dtype=np.int8)
+
+    def carve(x0, y0, x1, y1):
+        occ[int(y0 / res):int(np.ceil(y1 / res)), int(x0 / res):int(np.ceil(x1 / res))] = 0
+
+    seen = np.zeros((cells, cells), dtype=bool)
+    stack = [(0, 0)]
+    seen[0, 0] = True
+    while stack:                                  # depth-first maze
+        cx, cy = stack[-1]
+        x0, y0 = cx * cell + wall, cy * cell + wall
+        carve(x0, y0, x0 + cell - wall, y0 + cell - wall)
+        options = [(cx + dx, cy + dy) for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1))
+                   if 0 <= cx + dx < cells and 0 <= cy + dy < cells and not seen[cy + dy, cx + dx]]
+        if not options:
+            stack.pop()
+            continue
+        nx, ny = options[rng.integers(len(options))]
+        seen[ny, nx] = True
+        ax0, ay0 = min(cx, nx) * cell + wall, min(cy, ny) * cell + wall
+        carve(ax0, ay0, max(cx, nx) * cell + cell, max(cy, ny) * cell + cell)
+        stack.append((nx, ny))
+    geometry = GridGeometry(n, n, res, (0.0, 0.0))
+    half = cell / 2 + wall / 2
+    return occ, geometry, TerrainModel(), (half, half, 0.0), ((cells - 1) * cell + half, (cells - 1) * cell + half)
+
+
+def world_from(occ, geometry, terrain) -> World:
+    return World(None, occupancy=OccupancyGrid(occ, geometry), terrain=terrain)
