@@ -1,0 +1,31 @@
+# terrain_planner node parameters for the TXT-1 truck (paper: v = 1 m/s, L = 0.33 m, phi_max = pi/6).
+#   ros2 run terrain_planner planner_node --ros-args --params-file config/txt1.yaml
+# Units: lengths [m], angles [rad], times [s]. Floats must be written with a decimal point
+# (ROS parameters are typed: `velocity: 1` would be an integer and be refused).
+terrain_planner:
+  ros__parameters:
+    # Vehicle (Dubins car): speed, axle distance, steering limit -> turning radius L / tan(phi_max) = 0.572 m.
+    velocity: 1.0
+    wheelbase: 0.33
+    max_steering_angle: 0.5235987755982988
+    # Search: heuristic manhattan | dubins | reeds_shepp | chebyshev | none (Dijkstra).
+    heuristic: dubins
+    max_resolution: 4
+    max_planning_time: 2.0
+    max_iterations: 2000000
+    goal_tolerance: 0.0            # half-width of the goal square; 0 = half a lattice cell
+    use_goal_heading: false
+    goal_heading_tolerance: 0.7853981633974483
+    anytime: false
+    cost_model: integral           # integral | paper_eq5
+    # Map handling (Nav2 conventions).
+    occupied_threshold: 65
+    allow_unknown: true
+    inflation_radius: 0.0
+    terrain_mask_kind: speed_percent   # speed_percent | cost
+    max_map_cells: 50000000
+    # Replanning and visualisation.
+    replan_on_start: true
+    replan_on_map_update: true
+    publish_explored: true
+    max_explored_markers: 5000
