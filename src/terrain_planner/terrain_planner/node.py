@@ -428,7 +428,7 @@ class PlannerNode(Node):
                 self._occupancy, self._map_frame = grid, frame
                 self._versions[0] += 1
             g = grid.geometry
-            self.get_logger().info(f"map: {g.width} x {g.height} cells of {g.resolution} m in frame {frame!r}, "
+            self.get_logger().info(f"map: {g.width} x {g.height} cells of {g.resolution:.6g} m in frame {frame!r}, "
                                    f"bounds {tuple(round(b, 3) for b in g.bounds)}")
             self._replan_after_update("map")
         except Exception as exc:
@@ -464,7 +464,7 @@ class PlannerNode(Node):
                 self._mask, self._mask_frame = grid, msg.header.frame_id
                 self._versions[2] += 1
             self.get_logger().info(f"terrain_mask: {grid.geometry.width} x {grid.geometry.height} cells "
-                                   f"of {grid.geometry.resolution} m, read as {kind}")
+                                   f"of {grid.geometry.resolution:.6g} m, read as {kind}")
             self._replan_after_update("terrain_mask")
         except Exception as exc:
             kept = "keeping the previous mask" if self._mask is not None else "no mask yet"
@@ -524,6 +524,8 @@ class PlannerNode(Node):
                 self._seq += 1
                 (start, start_frame), (goal, goal_frame) = self._start, self._goal
                 request = PlanRequest(self._seq, trigger, start, goal, start_frame, goal_frame)
+                self.get_logger().info(f"request #{request.seq} ({trigger}): start {_fmt(start)} -> "
+                                       f"goal {_fmt(goal)}")
                 superseded, self._pending = self._pending, request
                 if self._cancel is not None:
                     self._cancel.set()  # the running plan stops at its next budget check
@@ -531,8 +533,6 @@ class PlannerNode(Node):
         if missing is not None:
             self._reject(missing, trigger)
             return
-        self.get_logger().info(f"request #{request.seq} ({trigger}): start {_fmt(request.start)} -> "
-                               f"goal {_fmt(request.goal)}")
         if superseded is not None:
             self._answer_superseded(superseded)
 
