@@ -1,0 +1,185 @@
+"""In-process harness for the planner node tests: a private context, an executor, the node
+under test and a peer node that publishes its inputs and records its outputs.
+
+Worlds are small (10 x 4 m at 0.05 m, 200 x 80 cells) so each plan takes milliseconds.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+RES = 0.05
+WIDTH, HEIGHT = 200, 80          # 10 x 4 m
+START = (1.0, 1.0, 0.0)
+GOAL = (9.0, 1.0)
+
+
+def grid(blocks=(), width=WIDTH, height=HEIGHT, res=RES):
+    """Occupancy values (height, width) int8: 0 free, 100 inside each (x0, y0, x1, y1) block [m]."""
+    data = np.zeros((height, width), dtype=np.int8)
+    for x0, y0, x1, y1 in blocks:
+        data[int(round(y0 / res)):int(round(y1 / res)), int(round(x0 / res)):int(round(x1 / res))] = 100
+    return data
+
+
+def map_msg(data=None, res=RES, origin=(0.0, 0.0), frame="map"):
+    """A nav_msgs/OccupancyGrid of ``data`` (default: free 10 x 4 m)."""
+    from terrain_planner.conversions import occupancy_to_msg
+    from terrain_planner.grids import GridGeometry
+    from terrain_planner.world import OccupancyGrid
+
+    data = grid() if data is None else data
+    h, w = data.shape
+    return occupancy_to_msg(OccupancyGrid(data, GridGeometry(w, h, res, origin)), frame)
+
+
+def rect(x0, y0, x1, y1):
+    return [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+
+
+def terrain_msg(regions=(), default_cost=1.0, frame="map"):
+    """A TerrainLayer of (points, cost, label) regions."""
+    from terrain_planner.conversions import terrain_to_msg
+
+    return terrain_to_msg(list(regions), default_cost, None, frame)
+
+
+def pose_msg(x, y, yaw=0.0, frame="map", cls=None):
+    """A PoseStamped (or PoseWithCovarianceStamped with cls) at (x, y, yaw)."""
+    from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
+    from terrain_planner.conversions import pose_stamped
+
+    ps = pose_stamped(x, y, yaw, frame)
+    if cls is PoseWithCovarianceStamped:
+        msg = PoseWithCovarianceStamped()
+        msg.header = ps.header
+        msg.pose.pose = ps.pose
+        return msg
+    return ps
+
+
+def path_xy(path):
+    """(N, 3) x [m], y [m], yaw [rad] of a nav_msgs/Path."""
+    out = []
+    for p in path.poses:
+        q = p.pose.orientation
+        out.append((p.pose.position.x, p.pose.position.y, 2 * math.atan2(q.z, q.w)))
+    return np.array(out).reshape(-1, 3)
+
+
+def blocked_along(path, data, res=RES, origin=(0.0, 0.0), threshold=65):
+    """Indices of path poses that lie in an occupied cell of ``data`` (or outside it)."""
+    xy = path_xy(path)
+    col = np.floor((xy[:, 0] - origin[0]) / res).astype(int)
+    row = np.floor((xy[:, 1] - origin[1]) / res).astype(int)
+    h, w = data.shape
+    outside = (col < 0) | (col >= w) | (row < 0) | (row >= h)
+    hit = np.zeros(len(xy), dtype=bool)
+    hit[outside] = True
+    inside = ~outside
+    hit[inside] = data[row[inside], col[inside]] >= threshold
+    return np.flatnonzero(hit)
+
+
+class Harness:
+    """Planner node + peer node on one private context and executor.
+
+    Parameters
+    ----------
+    ctx : rclpy.context.Context
+    executor : rclpy.executors.Executor
+    """
+
+    def __init__(self, ctx, executor):
+        import rclpy
+        from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
+        from nav_msgs.msg import OccupancyGrid, Path
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from terrain_planner_msgs.msg import PlannerStatus, TerrainLayer
+        from visualization_msgs.msg import MarkerArray
+
+        self.ctx, self.executor = ctx, executor
+        self.peer = rclpy.create_node("node_test_peer", context=ctx)
+        executor.add_node(self.peer)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        p = self.peer
+        self.map_pub = p.create_publisher(OccupancyGrid, "map", latched)
+        self.terrain_pub = p.create_publisher(TerrainLayer, "terrain", latched)
+        self.mask_pub = p.create_publisher(OccupancyGrid, "terrain_mask", latched)
+        self.start_pub = p.create_publisher(PoseStamped, "start_pose", 10)
+        self.initial_pub = p.create_publisher(PoseWithCovarianceStamped, "initialpose", 10)
+        self.goal_pub = p.create_publisher(PoseStamped, "goal_pose", 10)
+        self.statuses, self.plans, self.markers = [], [], []
+        p.create_subscription(PlannerStatus, "planner_status", self.statuses.append, 10)
+        p.create_subscription(Path, "plan", self.plans.append, latched)
+        p.create_subscription(MarkerArray, "explored_states", self.markers.append, latched)
+        self.planner = None
+
+    def start_planner(self, cli_args=None, **params):
+        """Create the PlannerNode with parameter overrides and wait until it is connected."""
+        from rclpy.parameter import Parameter
+        from terrain_planner.node import PlannerNode
+
+        overrides = [Parameter(k, value=v) for k, v in params.items()]
+        self.planner = PlannerNode(context=self.ctx, parameter_overrides=overrides, cli_args=cli_args)
+        self.executor.add_node(self.planner)
+        connected = lambda: all(pub.get_subscription_count() > 0 for pub in (  # noqa: E731
+            self.start_pub, self.initial_pub, self.goal_pub, self.planner._status_pub))
+        assert self.spin_until(connected, 5.0), "planner node did not connect"
+        return self.planner
+
+    def spin_until(self, predicate, timeout=5.0):
+        deadline = time.monotonic() + timeout
+        while not predicate() and time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.02)
+        return bool(predicate())
+
+    def spin_for(self, seconds):
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.02)
+
+    # inputs
+    def send_map(self, msg):
+        self.map_pub.publish(msg)
+
+    def send_terrain(self, msg):
+        self.terrain_pub.publish(msg)
+
+    def send_start(self, x, y, yaw=0.0, frame="map"):
+        self.start_pub.publish(pose_msg(x, y, yaw, frame))
+
+    def send_goal(self, x, y, yaw=0.0, frame="map"):
+        self.goal_pub.publish(pose_msg(x, y, yaw, frame))
+
+    def expect_one_status(self, action, timeout=5.0, settle=0.1):
+        """Run ``action()``; return the single status it causes (fails on none or several)."""
+        n = len(self.statuses)
+        action()
+        assert self.spin_until(lambda: len(self.statuses) > n, timeout), "no planner_status arrived"
+        self.spin_for(settle)
+        new = self.statuses[n:]
+        assert len(new) == 1, f"expected one status, got {[(s.code, s.message) for s in new]}"
+        return new[0]
+
+    def wait_success(self, since, timeout=5.0):
+        """The first SUCCESS status after index ``since``."""
+        from terrain_planner_msgs.msg import PlannerStatus
+
+        ok = lambda: any(s.code == PlannerStatus.SUCCESS for s in self.statuses[since:])  # noqa: E731
+        assert self.spin_until(ok, timeout), \
+            f"no SUCCESS; got {[(s.code, s.message) for s in self.statuses[since:]]}"
+        return next(s for s in self.statuses[since:] if s.code == PlannerStatus.SUCCESS)
+
+    def latest_plan(self, timeout=2.0):
+        assert self.spin_until(lambda: self.plans and self.plans[-1].poses, timeout), "no non-empty plan"
+        return self.plans[-1]
+
+    def close(self):
+        for node in (self.planner, self.peer):
+            if node is not None:
+                self.executor.remove_node(node)
+                node.destroy_node()

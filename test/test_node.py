@@ -1,0 +1,259 @@
+"""The planner node in-process: round trip, terrain preference, latched map, parameters.
+
+Each test gets its own rclpy context and executor (conftest), the PlannerNode and a peer node
+(node_harness.Harness) publishing maps/poses and recording plan, explored_states and status.
+"""
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from node_harness import GOAL, START, Harness, blocked_along, grid, map_msg, path_xy, rect, terrain_msg
+
+CONFIG = Path(__file__).resolve().parents[1] / "config"
+
+
+@pytest.fixture
+def harness(ros_context, ros_executor):
+    h = Harness(ros_context, ros_executor)
+    try:
+        yield h
+    finally:
+        h.close()
+
+
+def _plan(h, start=START, goal=GOAL):
+    n = len(h.statuses)
+    h.send_start(*start)
+    h.send_goal(*goal)
+    status = h.wait_success(n)
+    return status, h.latest_plan()
+
+
+def test_round_trip_avoids_obstacles(harness):
+    from terrain_planner_msgs.msg import PlannerStatus
+    from visualization_msgs.msg import Marker
+
+    h = harness
+    h.start_planner()
+    # A block across the straight line from start to goal, open above it.
+    data = grid([(4.0, 0.0, 6.0, 2.6)])
+    h.send_map(map_msg(data))
+    h.send_terrain(terrain_msg())
+    status, path = _plan(h)
+
+    assert status.code == PlannerStatus.SUCCESS and status.message == ""
+    assert status.header.frame_id == "map" and path.header.frame_id == "map"
+    assert status.resolution >= 1 and status.heuristic == "dubins"
+    assert status.explored_states > 0 and status.generated_states >= status.explored_states
+    assert status.path_length > 8.0 and status.path_cost >= status.path_length - 1e-6
+    assert status.travel_time == pytest.approx(status.path_length / 1.0)
+    assert status.planning_time > 0.0
+
+    xy = path_xy(path)
+    assert len(xy) > 10
+    assert np.allclose(xy[0], START, atol=1e-6)
+    assert np.abs(xy[-1, :2] - GOAL).max() <= 0.5   # within the level-1 goal cell (dx / 2 = 0.45 m)
+    assert max(np.hypot(*np.diff(xy[:, :2], axis=0).T)) <= 0.051  # dense and continuous
+    assert blocked_along(path, data).size == 0, "path crosses an occupied cell"
+    assert xy[:, 1].max() > 2.6, "the path must go round the block"
+    # Orientations are unit quaternions along the direction of travel.
+    for p in path.poses:
+        q = p.pose.orientation
+        assert math.isclose(q.x ** 2 + q.y ** 2 + q.z ** 2 + q.w ** 2, 1.0, rel_tol=1e-9)
+
+    assert h.spin_until(lambda: h.markers, 2.0), "no explored_states"
+    markers = h.markers[-1].markers
+    assert markers[0].action == Marker.DELETEALL
+    by_ns = {m.ns: m for m in markers[1:]}
+    assert by_ns["explored"].type == Marker.LINE_LIST and len(by_ns["explored"].points) % 2 == 0
+    assert by_ns["explored"].color.b > 0.9 and by_ns["explored"].points
+    assert by_ns["path"].type == Marker.CUBE_LIST and by_ns["path"].points
+    assert by_ns["start"].type == Marker.ARROW and by_ns["goal"].type == Marker.CUBE
+    assert by_ns["goal"].scale.x == pytest.approx(2 * 0.4489, abs=1e-3)  # the level-1 goal cell
+
+
+def test_prefers_cheap_terrain(harness):
+    from terrain_planner_msgs.msg import PlannerStatus
+
+    h = harness
+    h.start_planner()
+    h.send_map(map_msg())
+    band = rect(4.5, 0.0, 5.5, 3.0)  # costly band across the straight line, a free gap above it
+    start, goal = (1.0, 1.5, 0.0), (9.0, 1.5)
+
+    h.send_terrain(terrain_msg())
+    plain, plain_path = _plan(h, start, goal)
+    n = len(h.statuses)
+    h.send_terrain(terrain_msg([(band, 8.0, "mud")]))   # replan_on_map_update replans the goal
+    costly = h.wait_success(n)
+    costly_path = h.latest_plan()
+    assert costly.code == PlannerStatus.SUCCESS
+
+    def in_band(path):
+        xy = path_xy(path)
+        return ((xy[:, 0] >= 4.5) & (xy[:, 0] <= 5.5) & (xy[:, 1] <= 3.0)).any()
+
+    assert in_band(plain_path), "without cost the path should run straight through"
+    assert not in_band(costly_path), "with cost the path should avoid the band"
+    assert costly.path_length > plain.path_length
+    # Its cost is below what the straight path would cost through the band (1 m at cost 8).
+    assert costly.path_cost < plain.path_length + 7.0
+
+
+def test_map_published_before_node_starts(harness):
+    from terrain_planner_msgs.msg import PlannerStatus
+
+    h = harness
+    data = grid([(4.0, 0.0, 6.0, 2.6)])
+    h.send_map(map_msg(data))          # transient local: kept for the late planner
+    h.spin_for(0.1)
+    h.start_planner()
+    status, path = _plan(h)
+    assert status.code == PlannerStatus.SUCCESS
+    assert blocked_along(path, data).size == 0
+
+
+def test_initialpose_is_a_start(harness):
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+    from node_harness import pose_msg
+
+    h = harness
+    h.start_planner()
+    h.send_map(map_msg())
+    n = len(h.statuses)
+    h.send_start(1.0, 1.0)
+    h.send_goal(9.0, 2.0)
+    h.wait_success(n)
+    n = len(h.statuses)
+    h.initial_pub.publish(pose_msg(2.0, 3.0, 0.0, "map", PoseWithCovarianceStamped))  # replan_on_start
+    h.wait_success(n)
+    h.spin_for(0.1)
+    assert np.allclose(path_xy(h.plans[-1])[0, :2], (2.0, 3.0))
+
+
+def test_terrain_mask_blocks_a_band(harness):
+    """A Nav2 speed mask at 100 % (speed limit 0) is impassable; 50 % doubles the cost."""
+    h = harness
+    h.start_planner(terrain_mask_kind="speed_percent")
+    h.send_map(map_msg())
+    mask = grid()
+    mask[0:60, 90:110] = 100          # x 4.5-5.5, y 0-3: no speed at all
+    h.mask_pub.publish(map_msg(mask))
+    status, path = _plan(h, (1.0, 1.5, 0.0), (9.0, 1.5))
+    assert blocked_along(path, mask).size == 0
+    assert path_xy(path)[:, 1].max() > 3.0
+
+
+def test_params_file_loads_txt1(ros_context):
+    from terrain_planner.node import PlannerNode
+
+    path = CONFIG / "txt1.yaml"
+    node = PlannerNode(context=ros_context, cli_args=["--ros-args", "--params-file", str(path)])
+    try:
+        values = {p.name: p.value for p in node.get_parameters(
+            ["velocity", "wheelbase", "max_steering_angle", "heuristic", "max_resolution",
+             "max_planning_time", "occupied_threshold", "allow_unknown", "max_explored_markers"])}
+        assert values == {"velocity": 1.0, "wheelbase": 0.33, "max_steering_angle": 0.5235987755982988,
+                          "heuristic": "dubins", "max_resolution": 4, "max_planning_time": 2.0,
+                          "occupied_threshold": 65, "allow_unknown": True, "max_explored_markers": 5000}
+        assert node._settings.vehicle.min_turning_radius == pytest.approx(0.5716, abs=1e-4)
+        # Every parameter of the node is in the file, so the file documents them all.
+        import yaml
+        in_file = set(yaml.safe_load(path.read_text())["terrain_planner"]["ros__parameters"])
+        from terrain_planner.node import parameter_specs
+        declared = {s.name for s in parameter_specs()}
+        assert in_file == declared
+    finally:
+        node.destroy_node()
+
+
+def test_params_file_overrides_defaults(ros_context, tmp_path):
+    from terrain_planner.node import PlannerNode
+
+    path = tmp_path / "p.yaml"
+    path.write_text("terrain_planner:\n  ros__parameters:\n    heuristic: chebyshev\n    velocity: 2.0\n")
+    node = PlannerNode(context=ros_context, cli_args=["--ros-args", "--params-file", str(path)])
+    try:
+        assert node._settings.heuristic == "chebyshev" and node._settings.vehicle.velocity == 2.0
+    finally:
+        node.destroy_node()
+
+
+def test_bad_initial_parameter_refused(ros_context):
+    from rclpy.parameter import Parameter
+    from terrain_planner.errors import InvalidInput
+    from terrain_planner.node import PlannerNode
+
+    with pytest.raises(InvalidInput, match="heuristic"):
+        PlannerNode(context=ros_context, parameter_overrides=[Parameter("heuristic", value="bogus")])
+
+
+@pytest.mark.parametrize("name, value, reason", [
+    ("heuristic", "bogus", "heuristic must be one of"),
+    ("cost_model", "whatever", "cost_model must be one of"),
+    ("terrain_mask_kind", "percent", "terrain_mask_kind must be one of"),
+    ("velocity", -1.0, "out of range"),
+    ("velocity", float("nan"), "out of range"),
+    ("max_steering_angle", 2.0, "out of range"),
+    ("max_steering_angle", 0.0, "max_steer must be in (0, pi/2)"),
+    ("max_resolution", 0, "out of range"),
+    ("occupied_threshold", 101, "out of range"),
+    ("max_planning_time", 0.0, "out of range"),
+    ("velocity", "fast", "type"),
+])
+def test_invalid_parameter_change_rejected(ros_context, name, value, reason):
+    from rclpy.parameter import Parameter
+    from terrain_planner.node import PlannerNode
+
+    node = PlannerNode(context=ros_context)
+    try:
+        before = node.get_parameter(name).value
+        settings = node._settings
+        try:
+            result = node.set_parameters([Parameter(name, value=value)])[0]
+        except Exception as exc:  # rclpy raises for a type mismatch instead of returning a result
+            assert reason in str(exc).lower()
+        else:
+            assert not result.successful
+            assert reason in result.reason, result.reason
+        assert node.get_parameter(name).value == before
+        assert node._settings is settings
+    finally:
+        node.destroy_node()
+
+
+def test_parameter_change_applies_to_next_plan(harness):
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter
+
+    h = harness
+    h.start_planner()
+    h.send_map(map_msg())
+    # Through the parameter service, as `ros2 param set` would.
+    client = h.peer.create_client(SetParameters, "/terrain_planner/set_parameters")
+    assert client.wait_for_service(timeout_sec=5.0)
+    future = client.call_async(SetParameters.Request(parameters=[
+        Parameter("heuristic", value="manhattan").to_parameter_msg(),
+    ]))
+    assert h.spin_until(future.done, 5.0)
+    assert future.result().results[0].successful
+    bad = client.call_async(SetParameters.Request(parameters=[
+        Parameter("heuristic", value="astar").to_parameter_msg()]))
+    assert h.spin_until(bad.done, 5.0)
+    assert not bad.result().results[0].successful and "heuristic" in bad.result().results[0].reason
+    status, _ = _plan(h)
+    assert status.heuristic == "manhattan"
+
+
+def test_explored_markers_capped(harness):
+    from visualization_msgs.msg import Marker
+
+    h = harness
+    h.start_planner(max_explored_markers=5, heuristic="none")
+    h.send_map(map_msg())
+    _plan(h)
+    assert h.spin_until(lambda: h.markers, 2.0)
+    lines = next(m for m in h.markers[-1].markers if m.type == Marker.LINE_LIST)
+    assert len(lines.points) == 5 * 4 * 2   # 5 arcs x 4 segments x 2 ends
