@@ -321,7 +321,7 @@ def terrain_from_msg(msg: TerrainLayer, max_cells: int = DEFAULT_MAX_CELLS) -> T
     for n, region in enumerate(msg.regions):
         what = f"terrain region {n} ({region.label or 'unlabelled'})"
         cost = _check_cost(region.cost, what)
-        points = [(p.x, p.y) for p in region.polygon.points]
+        points = np.array([(p.x, p.y) for p in region.polygon.points], dtype=float).reshape(-1, 2)
         regions.append(TerrainRegion(make_polygon(points, what), cost, region.label))
     cost_grid = None
     costs = _buffer_array(msg.costs, np.float32)
