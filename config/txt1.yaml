@@ -2,7 +2,9 @@
 #   ros2 run terrain_planner planner_node --ros-args --params-file config/txt1.yaml
 # Units: lengths [m], angles [rad], times [s]. Floats must be written with a decimal point
 # (ROS parameters are typed: `velocity: 1` would be an integer and be refused).
-terrain_planner:
+# `/**/terrain_planner` matches the node in any namespace (plain `terrain_planner:` would only
+# match it in the root namespace, and be ignored silently under `-r __ns:=/robot1`).
+/**/terrain_planner:
   ros__parameters:
     # Vehicle (Dubins car): speed, axle distance, steering limit -> turning radius L / tan(phi_max) = 0.572 m.
     velocity: 1.0

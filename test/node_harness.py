@@ -2,10 +2,14 @@
 under test and a peer node that publishes its inputs and records its outputs.
 
 Worlds are small (10 x 4 m at 0.05 m, 200 x 80 cells) so each plan takes milliseconds.
+Every harness lives in its own namespace, so other processes on the same ROS domain (another test
+run, a demo) cannot talk to it; the node's relative topic names make that work.
 """
 from __future__ import annotations
 
+import itertools
 import math
+import os
 import time
 
 import numpy as np
@@ -13,6 +17,12 @@ import numpy as np
 RES = 0.05
 WIDTH, HEIGHT = 200, 80          # 10 x 4 m
 START = (1.0, 1.0, 0.0)
+_NAMESPACES = itertools.count()
+
+
+def unique_namespace():
+    """A namespace no other process or test uses."""
+    return f"/node_test_{os.getpid()}_{next(_NAMESPACES)}"
 GOAL = (9.0, 1.0)
 
 
@@ -101,7 +111,8 @@ class Harness:
         from visualization_msgs.msg import MarkerArray
 
         self.ctx, self.executor = ctx, executor
-        self.peer = rclpy.create_node("node_test_peer", context=ctx)
+        self.namespace = unique_namespace()
+        self.peer = rclpy.create_node("node_test_peer", context=ctx, namespace=self.namespace)
         executor.add_node(self.peer)
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -124,12 +135,17 @@ class Harness:
         from terrain_planner.node import PlannerNode
 
         overrides = [Parameter(k, value=v) for k, v in params.items()]
-        self.planner = PlannerNode(context=self.ctx, parameter_overrides=overrides, cli_args=cli_args)
+        self.planner = PlannerNode(context=self.ctx, namespace=self.namespace, parameter_overrides=overrides,
+                                   cli_args=cli_args)
         self.executor.add_node(self.planner)
         connected = lambda: all(pub.get_subscription_count() > 0 for pub in (  # noqa: E731
             self.start_pub, self.initial_pub, self.goal_pub, self.planner._status_pub))
         assert self.spin_until(connected, 5.0), "planner node did not connect"
         return self.planner
+
+    def service(self, name):
+        """Full name of one of the planner node's services, e.g. ``set_parameters``."""
+        return f"{self.planner.get_fully_qualified_name()}/{name}"
 
     def spin_until(self, predicate, timeout=5.0):
         deadline = time.monotonic() + timeout

@@ -161,10 +161,27 @@ def test_params_file_loads_txt1(ros_context):
         assert node._settings.vehicle.min_turning_radius == pytest.approx(0.5716, abs=1e-4)
         # Every parameter of the node is in the file, so the file documents them all.
         import yaml
-        in_file = set(yaml.safe_load(path.read_text())["terrain_planner"]["ros__parameters"])
+        in_file = set(yaml.safe_load(path.read_text())["/**/terrain_planner"]["ros__parameters"])
         from terrain_planner.node import parameter_specs
         declared = {s.name for s in parameter_specs()}
         assert in_file == declared
+    finally:
+        node.destroy_node()
+
+
+def test_params_file_applies_in_a_namespace(ros_context, tmp_path):
+    """txt1.yaml's node key matches the node in any namespace (multi-robot setups)."""
+    from terrain_planner.node import PlannerNode
+
+    # txt1's values equal the built-in defaults; change one to see that the file is applied.
+    changed = tmp_path / "txt1.yaml"
+    changed.write_text((CONFIG / "txt1.yaml").read_text().replace("velocity: 1.0", "velocity: 1.5"))
+    node = PlannerNode(context=ros_context, namespace="/robot1",
+                       cli_args=["--ros-args", "--params-file", str(changed), "-p", "max_resolution:=7"])
+    try:
+        assert node.get_fully_qualified_name() == "/robot1/terrain_planner"
+        assert node.get_parameter("velocity").value == 1.5
+        assert node.get_parameter("max_resolution").value == 7   # -p after the file wins
     finally:
         node.destroy_node()
 
@@ -232,7 +249,7 @@ def test_parameter_change_applies_to_next_plan(harness):
     h.start_planner()
     h.send_map(map_msg())
     # Through the parameter service, as `ros2 param set` would.
-    client = h.peer.create_client(SetParameters, "/terrain_planner/set_parameters")
+    client = h.peer.create_client(SetParameters, h.service("set_parameters"))
     assert client.wait_for_service(timeout_sec=5.0)
     future = client.call_async(SetParameters.Request(parameters=[
         Parameter("heuristic", value="manhattan").to_parameter_msg(),

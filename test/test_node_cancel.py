@@ -44,7 +44,7 @@ def test_new_goal_cancels_long_plan_latest_wins(harness):
     assert len(h.statuses) == n, "plan A finished too early for this test"
 
     # The executor thread is free while A plans: a parameter service call is answered at once.
-    client = h.peer.create_client(GetParameters, "/terrain_planner/get_parameters")
+    client = h.peer.create_client(GetParameters, h.service("get_parameters"))
     assert client.wait_for_service(timeout_sec=2.0)
     asked = time.monotonic()
     future = client.call_async(GetParameters.Request(names=["max_resolution"]))

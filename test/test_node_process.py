@@ -26,6 +26,11 @@ def _start(name, *args, log):
                             env=dict(os.environ, RCUTILS_LOGGING_BUFFERED_STREAM="0"))
 
 
+def _namespace():
+    # Own namespace: other processes on this ROS domain (another test run, a demo) stay out.
+    return f"/process_test_{os.getpid()}_{time.monotonic_ns()}"
+
+
 def _wait_for_text(path, text, timeout):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -49,7 +54,8 @@ def _stop(proc, timeout=10.0):
 def test_planner_node_starts_from_params_file_and_stops_on_sigint(tmp_path):
     log_path = tmp_path / "node.log"
     with open(log_path, "w") as log:
-        proc = _start("planner_node", "--ros-args", "--params-file", str(CONFIG / "txt1.yaml"), log=log)
+        proc = _start("planner_node", "--ros-args", "--params-file", str(CONFIG / "txt1.yaml"),
+                      "-r", f"__ns:={_namespace()}", log=log)
         try:
             assert _wait_for_text(log_path, "ready:", 20.0), log_path.read_text()
         finally:
@@ -76,7 +82,8 @@ def test_scenario_publisher_feeds_planner_node_across_processes(ros_context, ros
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from terrain_planner_msgs.msg import PlannerStatus
 
-    node = rclpy.create_node("process_test_listener", context=ros_context)
+    ns = _namespace()
+    node = rclpy.create_node("process_test_listener", context=ros_context, namespace=ns)
     ros_executor.add_node(node)
     statuses, plans = [], []
     node.create_subscription(PlannerStatus, "planner_status", statuses.append, 10)
@@ -85,11 +92,12 @@ def test_scenario_publisher_feeds_planner_node_across_processes(ros_context, ros
     scenario = CONFIG / "scenarios" / "exp2_large_area.yaml"
     planner_log, publisher_log = tmp_path / "planner.log", tmp_path / "publisher.log"
     with open(planner_log, "w") as plog, open(publisher_log, "w") as slog:
-        planner = _start("planner_node", "--ros-args", "--params-file", str(CONFIG / "txt1.yaml"), log=plog)
+        planner = _start("planner_node", "--ros-args", "--params-file", str(CONFIG / "txt1.yaml"),
+                         "-r", f"__ns:={ns}", log=plog)
         publisher = None
         try:
             assert _wait_for_text(planner_log, "ready:", 20.0), planner_log.read_text()
-            publisher = _start("scenario_publisher", str(scenario), log=slog)
+            publisher = _start("scenario_publisher", str(scenario), "--ros-args", "-r", f"__ns:={ns}", log=slog)
             deadline = time.monotonic() + 30.0
             while time.monotonic() < deadline and not (
                     any(s.code == PlannerStatus.SUCCESS for s in statuses) and plans and plans[-1].poses):

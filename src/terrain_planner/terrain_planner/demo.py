@@ -76,6 +76,8 @@ def main(argv=None) -> int:
                         help="scenario name under config/scenarios or a YAML path (default: %(default)s)")
     parser.add_argument("--out", help="PNG to write (default: out/demo_<scenario>.png)")
     parser.add_argument("--timeout", type=float, default=60.0, help="longest wait for the plan [s]")
+    parser.add_argument("--namespace", default="",
+                        help="ROS namespace of the demo's nodes and topics (default: the root, as RViz expects)")
     opts = parser.parse_args(argv)
 
     config = config_dir()
@@ -87,16 +89,17 @@ def main(argv=None) -> int:
     nodes = []
     executor = MultiThreadedExecutor()
     try:
+        ns = {"namespace": opts.namespace} if opts.namespace else {}
         planner = PlannerNode(cli_args=["--ros-args", "--params-file", str(config / "txt1.yaml")],
-                              parameter_overrides=_overrides(scenario))
+                              parameter_overrides=_overrides(scenario), **ns)
         nodes.append(planner)
-        listener = rclpy.create_node("terrain_planner_demo")
+        listener = rclpy.create_node("terrain_planner_demo", **ns)
         nodes.append(listener)
         statuses, plans = [], []
         listener.create_subscription(PlannerStatus, "planner_status", statuses.append, 10)
         listener.create_subscription(PathMsg, "plan", plans.append, QoSProfile(
             depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL))
-        publisher = ScenarioPublisher(str(scenario_path))
+        publisher = ScenarioPublisher(str(scenario_path), **ns)
         nodes.append(publisher)
         for node in nodes:
             executor.add_node(node)
