@@ -274,3 +274,12 @@ def test_explored_markers_capped(harness):
     assert h.spin_until(lambda: h.markers, 2.0)
     lines = next(m for m in h.markers[-1].markers if m.type == Marker.LINE_LIST)
     assert len(lines.points) == 5 * 4 * 2   # 5 arcs x 4 segments x 2 ends
+
+
+def test_goal_heading_used_only_when_asked(harness):
+    h = harness
+    h.start_planner(use_goal_heading=True, goal_heading_tolerance=0.2)
+    h.send_map(map_msg())
+    status, path = _plan(h, (1.0, 1.0, 0.0), (7.0, 2.0, math.pi / 2))
+    yaw = path_xy(path)[-1, 2]
+    assert abs((yaw - math.pi / 2 + math.pi) % (2 * math.pi) - math.pi) <= 0.2 + 1e-6

@@ -442,9 +442,7 @@ def path_to_msg(result, frame_id: str, stamp) -> Path:
         The map frame.
     stamp : builtin_interfaces.msg.Time
     """
-    msg = Path()
-    msg.header.frame_id = frame_id
-    msg.header.stamp = stamp
+    msg = Path(header=_header(frame_id, stamp))
     if result is not None:
         header = msg.header
         poses = []
@@ -456,6 +454,11 @@ def path_to_msg(result, frame_id: str, stamp) -> Path:
             poses.append(pose)
         msg.poses = poses
     return msg
+
+
+def _header(frame_id: str, stamp) -> Header:
+    """A header; ``stamp`` None leaves the time zero."""
+    return Header(frame_id=frame_id) if stamp is None else Header(frame_id=frame_id, stamp=stamp)
 
 
 def _points(xy: np.ndarray) -> list:
@@ -501,7 +504,7 @@ def markers_to_msg(result, start, goal, goal_half_width: float, frame_id: str, s
     samples : int
         Segments per arc in the LINE_LIST.
     """
-    header = Header(frame_id=frame_id, stamp=stamp)
+    header = _header(frame_id, stamp)
     markers = [Marker(header=header, action=Marker.DELETEALL)]
     if result is not None:
         tree = np.asarray(result.tree)
@@ -543,7 +546,7 @@ def _count(value) -> int:
 def status_from_result(result, heuristic: str, frame_id: str, stamp, message: str = "") -> PlannerStatus:
     """A SUCCESS ``PlannerStatus`` with the statistics of a ``PlanResult``."""
     return PlannerStatus(
-        header=Header(frame_id=frame_id, stamp=stamp), code=PlannerStatus.SUCCESS, message=message,
+        header=_header(frame_id, stamp), code=PlannerStatus.SUCCESS, message=message,
         explored_states=_count(result.explored_states), generated_states=_count(result.generated_states),
         resolution=_count(result.resolution), planning_time=float(result.planning_time),
         path_length=float(result.length), path_cost=float(result.cost),
@@ -581,7 +584,7 @@ def status_from_error(exc: BaseException, heuristic: str, frame_id: str, stamp,
     """
     text = str(exc) if isinstance(exc, PlannerError) else f"unexpected {type(exc).__name__}: {exc}"
     return PlannerStatus(
-        header=Header(frame_id=frame_id, stamp=stamp), code=status_code(exc), message=prefix + text,
+        header=_header(frame_id, stamp), code=status_code(exc), message=prefix + text,
         explored_states=_count(getattr(exc, "explored_states", 0)),
         generated_states=_count(getattr(exc, "generated_states", 0)),
         resolution=0, planning_time=float(planning_time), path_length=0.0, path_cost=0.0,
