@@ -190,9 +190,12 @@ class Harness:
             f"no SUCCESS; got {[(s.code, s.message) for s in self.statuses[since:]]}"
         return next(s for s in self.statuses[since:] if s.code == PlannerStatus.SUCCESS)
 
-    def latest_plan(self, timeout=2.0):
-        assert self.spin_until(lambda: self.plans and self.plans[-1].poses, timeout), "no non-empty plan"
-        return self.plans[-1]
+    def plan_for(self, status, timeout=2.0):
+        """The plan published with ``status`` (same stamp): topics may deliver in any order."""
+        def match():
+            return next((p for p in reversed(self.plans) if p.header.stamp == status.header.stamp), None)
+        assert self.spin_until(lambda: match() is not None, timeout), "no plan with the status's stamp"
+        return match()
 
     def close(self):
         for node in (self.planner, self.peer):

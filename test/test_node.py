@@ -28,7 +28,7 @@ def _plan(h, start=START, goal=GOAL):
     h.send_start(*start)
     h.send_goal(*goal)
     status = h.wait_success(n)
-    return status, h.latest_plan()
+    return status, h.plan_for(status)
 
 
 def test_round_trip_avoids_obstacles(harness):
@@ -88,7 +88,7 @@ def test_prefers_cheap_terrain(harness):
     n = len(h.statuses)
     h.send_terrain(terrain_msg([(band, 8.0, "mud")]))   # replan_on_map_update replans the goal
     costly = h.wait_success(n)
-    costly_path = h.latest_plan()
+    costly_path = h.plan_for(costly)
     assert costly.code == PlannerStatus.SUCCESS
 
     def in_band(path):
@@ -128,9 +128,8 @@ def test_initialpose_is_a_start(harness):
     h.wait_success(n)
     n = len(h.statuses)
     h.initial_pub.publish(pose_msg(2.0, 3.0, 0.0, "map", PoseWithCovarianceStamped))  # replan_on_start
-    h.wait_success(n)
-    h.spin_for(0.1)
-    assert np.allclose(path_xy(h.plans[-1])[0, :2], (2.0, 3.0))
+    status = h.wait_success(n)
+    assert np.allclose(path_xy(h.plan_for(status))[0, :2], (2.0, 3.0))
 
 
 def test_terrain_mask_blocks_a_band(harness):

@@ -70,7 +70,7 @@ def test_new_goal_cancels_long_plan_latest_wins(harness):
     assert max(s.explored_states for s in canceled) > 0     # A was really searching
     assert all(s.message for s in canceled)
     # The path is D's.
-    end = h.latest_plan().poses[-1].pose.position
+    end = h.plan_for(h.statuses[-1]).poses[-1].pose.position
     assert abs(end.x - REACHABLE[0]) < 0.5 and abs(end.y - REACHABLE[1]) < 0.5
     assert h.planner._pending is None
 

@@ -111,6 +111,16 @@ def test_scenario_publisher_feeds_planner_node_across_processes(ros_context, ros
     assert plans and plans[-1].poses, logs
     end = plans[-1].poses[-1].pose.position
     assert abs(end.x - 9.0) <= 0.5 and abs(end.y - 0.5) <= 0.5
+    # The published path (which went through an obstacle once) against the scenario's own polygons.
+    from node_harness import path_xy
+    from terrain_planner.scenario import load_scenario
+    from terrain_planner.validation import validate_path
+    from terrain_planner.vehicle import VehicleParams
+
+    sc = load_scenario(scenario)
+    rho = VehicleParams().min_turning_radius
+    violations = validate_path(path_xy(plans[-1]), sc.start, sc.goal, 0.5, rho, sc.world)
+    assert violations == [], violations
     assert codes == [0, 0], logs
     assert "Traceback" not in logs
 

@@ -607,14 +607,14 @@ class PlannerNode(Node):
             conv.check_frame(request.goal_frame, inputs.map_frame, "goal pose")
             result = inputs.planner.plan(world, request.start, request.goal, cancel=cancel)
         except Exception as exc:
-            status = conv.status_from_error(exc, s.heuristic, frame, self._now(), time.monotonic() - started)
+            stamp = self._now()  # the empty plan and the status share it, so a listener can pair them
+            status = conv.status_from_error(exc, s.heuristic, frame, stamp, time.monotonic() - started)
             name = _code_name(status.code)
             log = self.get_logger().info if isinstance(exc, PlannerError) else self.get_logger().error
             log(f"request #{request.seq}: {name} after {status.planning_time:.3f} s, explored "
                 f"{status.explored_states}, generated {status.generated_states}: {status.message}"
                 + ("" if isinstance(exc, PlannerError) else "\n" + traceback.format_exc()))
             if status.code != PlannerStatus.CANCELED:
-                stamp = self._now()
                 self._publish(self._plan_pub, conv.path_to_msg(None, frame, stamp))
                 if inputs.publish_explored:
                     self._publish(self._markers_pub, conv.markers_to_msg(
