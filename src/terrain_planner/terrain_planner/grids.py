@@ -76,6 +76,8 @@ class Raster:
                 f"grid data has shape {values.shape}, expected (height, width) = "
                 f"({geometry.height}, {geometry.width})")
         self.geometry = geometry
+        self.values = values
+        self.outside = outside
         # A one-cell border holding `outside` lets a clipped index answer
         # every out-of-grid lookup without a mask.
         self._padded = np.pad(values, 1, constant_values=outside)
@@ -112,3 +114,135 @@ class Raster:
         hit |= grid[row[:, :-1], col[:, 1:]].any(axis=-1)
         hit |= grid[row[:, 1:], col[:, :-1]].any(axis=-1)
         return hit
+
+
+class CoarseMask:
+    """A coarse boolean grid over a world's bounds, marked where something might be.
+
+    The search asks one question per expanded state: is there anything
+    (an obstacle, a terrain region) within one action's reach of it?  Marking
+    every coarse cell that overlaps such a thing, then growing the marks by the
+    reach, answers it with one lookup.  Marks are conservative: a cell is
+    marked if it *might* overlap, so an unmarked answer is exact.
+
+    Parameters
+    ----------
+    bounds : tuple of float
+        (xmin, ymin, xmax, ymax) of the world [m].
+    cell : float
+        Coarse cell edge [m], > 0.
+    """
+
+    def __init__(self, bounds, cell: float) -> None:
+        xmin, ymin, xmax, ymax = bounds
+        self.origin = (float(xmin), float(ymin))
+        self.cell = float(cell)
+        self.nx = max(1, math.ceil((xmax - xmin) / cell))
+        self.ny = max(1, math.ceil((ymax - ymin) / cell))
+        self.marked = np.zeros((self.ny, self.nx), dtype=bool)
+        # The last column and row may reach past the bounds, where nothing may go.
+        if self.origin[0] + self.nx * cell > xmax:
+            self.marked[:, -1] = True
+        if self.origin[1] + self.ny * cell > ymax:
+            self.marked[-1, :] = True
+
+    def _span(self, lo: np.ndarray, hi: np.ndarray, axis: int) -> tuple[np.ndarray, np.ndarray]:
+        """Coarse index range [first, last] covering closed intervals [lo, hi] [m]."""
+        n = self.nx if axis == 0 else self.ny
+        first = np.floor((lo - self.origin[axis]) / self.cell).astype(np.int64)
+        last = np.floor((hi - self.origin[axis]) / self.cell).astype(np.int64)
+        return np.clip(first, 0, n - 1), np.clip(last, 0, n - 1)
+
+    def mark_boxes(self, x0, y0, x1, y1) -> None:
+        """Mark every coarse cell overlapping the closed boxes [x0, x1] x [y0, y1] [m].
+
+        Boxes must be no larger than one coarse cell along each axis (raster
+        cells, with ``cell`` >= their resolution); larger ones go through
+        :meth:`mark_box`.
+        """
+        c0, c1 = self._span(np.asarray(x0, float), np.asarray(x1, float), 0)
+        r0, r1 = self._span(np.asarray(y0, float), np.asarray(y1, float), 1)
+        for rows in (r0, r1):
+            for cols in (c0, c1):
+                self.marked[rows, cols] = True
+
+    def mark_box(self, x0: float, y0: float, x1: float, y1: float) -> None:
+        """Mark every coarse cell overlapping one closed box of any size [m]."""
+        c0, c1 = self._span(np.array(x0), np.array(x1), 0)
+        r0, r1 = self._span(np.array(y0), np.array(y1), 1)
+        self.marked[int(r0):int(r1) + 1, int(c0):int(c1) + 1] = True
+
+    def mark_geometry(self, geometry) -> None:
+        """Mark every coarse cell whose closed box intersects a shapely geometry."""
+        import shapely
+
+        if geometry is None or geometry.is_empty:
+            return
+        x0, y0, x1, y1 = geometry.bounds
+        c0, c1 = (int(v) for v in self._span(np.array(x0), np.array(x1), 0))
+        r0, r1 = (int(v) for v in self._span(np.array(y0), np.array(y1), 1))
+        cols, rows = np.meshgrid(np.arange(c0, c1 + 1), np.arange(r0, r1 + 1))
+        bx = self.origin[0] + cols * self.cell
+        by = self.origin[1] + rows * self.cell
+        boxes = shapely.box(bx, by, bx + self.cell, by + self.cell)
+        self.marked[rows, cols] |= shapely.intersects(geometry, boxes)
+
+    def mark_raster(self, values: np.ndarray, geometry: GridGeometry, outside: bool) -> None:
+        """Mark coarse cells overlapping a true raster cell (``cell`` >= its resolution).
+
+        With ``outside`` true, the world beyond the raster counts as marked too.
+        """
+        rows, cols = np.nonzero(values)
+        res = geometry.resolution
+        x0 = geometry.origin[0] + cols * res
+        y0 = geometry.origin[1] + rows * res
+        self.mark_boxes(x0, y0, x0 + res, y0 + res)
+        if outside:
+            gx0, gy0, gx1, gy1 = geometry.bounds
+            xs = self.origin[0] + np.arange(self.nx + 1) * self.cell
+            ys = self.origin[1] + np.arange(self.ny + 1) * self.cell
+            out_x = (xs[:-1] < gx0) | (xs[1:] > gx1)
+            out_y = (ys[:-1] < gy0) | (ys[1:] > gy1)
+            self.marked |= out_x[None, :] | out_y[:, None]
+
+    def clear_within(self, reach: float) -> "ClearMap":
+        """Where nothing marked lies within ``reach`` [m] of any point of a cell.
+
+        Beyond the bounds counts as marked, so a clear cell's reach also stays
+        inside the world.
+        """
+        r = math.ceil(reach / self.cell) + 1  # +1: a margin for rounding at cell edges
+        padded = np.pad(self.marked, r, constant_values=True)
+        from scipy import ndimage
+
+        grown = ndimage.maximum_filter(padded.view(np.uint8), size=2 * r + 1, mode="nearest")[r:-r, r:-r]
+        return ClearMap(self.origin, self.cell, self.nx, self.ny, (grown == 0).ravel().tobytes())
+
+
+@dataclass(frozen=True)
+class ClearMap:
+    """Answer of :meth:`CoarseMask.clear_within`: one byte per coarse cell, 1 = clear.
+
+    Attributes
+    ----------
+    origin : tuple of float
+        Corner of cell (0, 0) [m].
+    cell : float
+        Cell edge [m].
+    nx, ny : int
+        Cells along x and y.
+    flags : bytes
+        Row-major flags; bytes index fast from pure Python in the search loop.
+    """
+
+    origin: tuple[float, float]
+    cell: float
+    nx: int
+    ny: int
+    flags: bytes
+
+    def is_clear(self, x: float, y: float) -> bool:
+        """Whether the point's cell is clear (False outside the grid)."""
+        col = math.floor((x - self.origin[0]) / self.cell)
+        row = math.floor((y - self.origin[1]) / self.cell)
+        return 0 <= col < self.nx and 0 <= row < self.ny and self.flags[row * self.nx + col] == 1

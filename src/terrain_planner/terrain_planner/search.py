@@ -152,25 +152,31 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     x0, y0 = grid.origin
     dx = grid.dx
     K = lattice.n_headings
-    prims = lattice.primitives  # (K, 3, n + 1, 3)
-    rel = prims[:, :, :, :2]
-    ends = prims[:, :, -1, :2]
-    next_m = lattice.successor_heading
+    step = lattice.step
+    rel = lattice.primitives[:, :, :, :2]  # (K, 3, n + 1, 2)
+    # The loop below runs per expanded state: it reads plain Python lists and
+    # memoryviews, which index an order of magnitude faster than numpy scalars.
+    ends = lattice.primitives[:, :, -1, :2].tolist()  # [heading][action] -> [dx, dy]
+    next_m = lattice.successor_heading.tolist()
     # Heuristic layer of every lattice heading (the heuristic grid is absolute).
-    layer_of = grid.heading_layer(lattice.heading(np.arange(K)))
+    layer_of = grid.heading_layer(lattice.heading(np.arange(K))).tolist()
     h_values = heuristic.values
-    h_int = np.where(np.isfinite(h_values), np.rint(h_values * COST_SCALE), _INF).astype(np.int64)
+    h_flat = np.where(np.isfinite(h_values), np.rint(h_values * COST_SCALE), _INF).astype(np.int64).ravel()
+    h_of = memoryview(h_flat)
     terrain = world.terrain
-    uniform = terrain.is_uniform
-    step_cost = lattice.step * terrain.default_cost
     literal = cost_model == "paper_eq5"
-    step_int = int(round(lattice.step * COST_SCALE))
+    step_int = int(round(step * COST_SCALE))
+    default_edges = (int(round(step * terrain.default_cost * COST_SCALE)),) * 3
+    # States with nothing within one action's reach skip the exact sweep and terrain tests.
+    clear = world.clear_map(step)
+    flat = None if terrain.is_uniform else terrain.uniform_map(world.bounds, step)
 
     xs, ys, ms, parents, acts, costs = [start[0]], [start[1]], [0], [-1], [0], [0]
     # Best rank (integer cost, or length for paper_eq5) that reached each cell.
-    best = np.full(grid.size, _INF, dtype=np.int64)
-    ix0, iy0 = grid.cell_of(start[0], start[1])
-    h0 = int(h_int[iy0, ix0, layer_of[0]])
+    best_array = np.full(grid.size, _INF, dtype=np.int64)
+    best = memoryview(best_array)
+    ix0, iy0 = (int(v) for v in grid.cell_of(start[0], start[1]))
+    h0 = h_of[(iy0 * nx + ix0) * K + layer_of[0]]
     t0 = float(terrain.cost_at(np.array([start[0]]), np.array([start[1]]))[0]) if literal else 1.0
     f0 = h0 if not literal else _scaled(t0, h0)
     # (f, -rank, id): rank is the integer cost (or length) used for ordering.
@@ -180,13 +186,14 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     explored = 0
     hw = goal.half_width
     gx, gy = goal.x, goal.y
+    all_free = (True, True, True)
+    push, pop = heapq.heappush, heapq.heappop
     while open_list:
-        f, neg_rank, sid = heapq.heappop(open_list)
+        f, neg_rank, sid = pop(open_list)
         x, y, m = xs[sid], ys[sid], ms[sid]
         ix = min(max(int((x - x0) // dx), 0), nx - 1)
         iy = min(max(int((y - y0) // dx), 0), ny - 1)
-        cell = (iy * nx + ix) * K + m
-        if -neg_rank > best[cell]:
+        if -neg_rank > best[(iy * nx + ix) * K + m]:
             continue  # a cheaper state reached this cell after this one was queued
         budget.check()
         explored += 1
@@ -195,47 +202,54 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
                 goal.heading is None or goal.contains(x, y, float(lattice.heading(m)))):
             return _outcome(sid, xs, ys, ms, parents, acts, costs, lattice, explored,
                             len(xs), time.perf_counter() - started)
-        pts = rel[m] + (x, y)  # (3, n + 1, 2)
-        free = ~world.blocked_polylines(pts)
-        if not free.any():
-            continue
-        if uniform:
-            edge = np.full(3, step_cost)
+        pts = None
+        if clear.is_clear(x, y):
+            free = all_free
         else:
+            pts = rel[m] + (x, y)  # (3, n + 1, 2)
+            free = (~world.blocked_polylines(pts)).tolist()
+            if not any(free):
+                continue
+        if flat is None or flat.is_clear(x, y):
+            edges = default_edges
+        else:
+            if pts is None:
+                pts = rel[m] + (x, y)
             mid = 0.5 * (pts[:, 1:] + pts[:, :-1])
-            t = terrain.cost_at(mid[..., 0], mid[..., 1])
-            edge = lattice.step * t.mean(axis=1)
-            free &= np.isfinite(edge)
-        end = ends[m] + (x, y)
-        cx = np.clip(((end[:, 0] - x0) // dx).astype(np.int64), 0, nx - 1)
-        cy = np.clip(((end[:, 1] - y0) // dx).astype(np.int64), 0, ny - 1)
-        mk = next_m[m]
-        h_next = h_int[cy, cx, layer_of[mk]]
-        cells = (cy * nx + cx) * K + mk
+            edge = step * terrain.cost_at(mid[..., 0], mid[..., 1]).mean(axis=1)
+            edges = [int(round(v * COST_SCALE)) if math.isfinite(v) else None for v in edge.tolist()]
         g_here = costs[sid]
         rank_here = -neg_rank
+        ends_m, next_here = ends[m], next_m[m]
         for a in range(3):
-            if not free[a]:
+            if not free[a] or edges[a] is None:
                 continue
-            g = g_here + int(round(edge[a] * COST_SCALE))
+            ex = ends_m[a][0] + x
+            ey = ends_m[a][1] + y
+            cx = min(max(int((ex - x0) // dx), 0), nx - 1)
+            cy = min(max(int((ey - y0) // dx), 0), ny - 1)
+            mk = next_here[a]
+            cell = cy * nx + cx
+            g = g_here + edges[a]
             rank = rank_here + step_int if literal else g
-            if rank >= best[cells[a]]:
+            if rank >= best[cell * K + mk]:
                 continue
-            best[cells[a]] = rank
+            best[cell * K + mk] = rank
+            h_next = h_of[cell * K + layer_of[mk]]
             if literal:
-                t_here = float(terrain.cost_at(end[a:a + 1, 0], end[a:a + 1, 1])[0]) if not uniform else 1.0
-                f_next = rank + _scaled(t_here, int(h_next[a]))
+                t_here = terrain.default_cost if flat is None or flat.is_clear(ex, ey) else \
+                    float(terrain.cost_at(np.array([ex]), np.array([ey]))[0])
+                f_next = rank + _scaled(t_here, h_next)
             else:
-                f_next = g + int(h_next[a])
-            nid = len(xs)
-            xs.append(float(end[a, 0]))
-            ys.append(float(end[a, 1]))
-            ms.append(int(mk[a]))
+                f_next = g + h_next
+            xs.append(ex)
+            ys.append(ey)
+            ms.append(mk)
             parents.append(sid)
             acts.append(ACTIONS[a])
             costs.append(g)
             budget.generated += 1
-            heapq.heappush(open_list, (min(f_next, _INF), -rank, nid))
+            push(open_list, (min(f_next, _INF), -rank, len(xs) - 1))
     raise NoPathFound(
         f"no path at resolution {lattice.level} after exploring {explored} states "
         f"(every reachable cell was searched)",

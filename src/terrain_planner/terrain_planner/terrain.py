@@ -18,7 +18,7 @@ import shapely
 from shapely.geometry import Polygon
 
 from .errors import InvalidInput
-from .grids import GridGeometry, Raster
+from .grids import ClearMap, CoarseMask, GridGeometry, Raster
 
 
 def make_polygon(points, what: str) -> Polygon:
@@ -135,11 +135,30 @@ class TerrainModel:
         self._tree = shapely.STRtree([r.polygon for r in self.regions]) if self.regions else None
         for region in self.regions:
             shapely.prepare(region.polygon)
+        self._uniform_maps: dict[tuple, ClearMap] = {}
 
     @property
     def is_uniform(self) -> bool:
         """True when every point costs the same (no regions, no grid)."""
         return not self.regions and self.cost_grid is None
+
+    def uniform_map(self, bounds, reach: float) -> ClearMap:
+        """Where the cost is the default everywhere within ``reach`` [m].
+
+        There an action's cost is its length times the default cost, with no
+        point tests.  Built once per (bounds, reach) and kept.
+        """
+        key = (tuple(bounds), round(float(reach), 9))
+        if key not in self._uniform_maps:
+            res = self.cost_grid.geometry.resolution if self.cost_grid is not None else 0.0
+            mask = CoarseMask(bounds, max(reach / 4, res))
+            for region in self.regions:
+                mask.mark_geometry(region.polygon)
+            if self.cost_grid is not None:
+                costs = np.asarray(self.cost_grid.costs, dtype=float) / self.min_cost
+                mask.mark_raster(costs != self.default_cost, self.cost_grid.geometry, outside=False)
+            self._uniform_maps[key] = mask.clear_within(reach)
+        return self._uniform_maps[key]
 
     def cost_at(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
         """Normalised cost at world points; +inf where impassable.

@@ -17,7 +17,7 @@ import shapely
 from scipy import ndimage
 
 from .errors import InvalidInput
-from .grids import GridGeometry, Raster
+from .grids import ClearMap, CoarseMask, GridGeometry, Raster
 from .terrain import TerrainModel
 
 
@@ -111,11 +111,29 @@ class World:
             # Beyond the grid's edge is unknown space.
             self._occupied = Raster(blocked, g, outside=not allow_unknown)
         self._rasters = [r for r in (self._occupied, self.terrain.impassable) if r is not None]
+        self._clear_maps: dict[float, ClearMap] = {}
 
     @property
     def finest_resolution(self) -> float:
         """Smallest cell size of any raster layer [m], or inf without rasters."""
         return min((r.geometry.resolution for r in self._rasters), default=math.inf)
+
+    def clear_map(self, reach: float) -> ClearMap:
+        """Where no obstacle and no edge of the world lies within ``reach`` [m].
+
+        The search skips the swept-arc collision check of states in a clear
+        cell: every action from there ends within ``reach`` (its length).
+        Built once per reach and kept.
+        """
+        key = round(float(reach), 9)
+        if key not in self._clear_maps:
+            finest = self.finest_resolution
+            mask = CoarseMask(self.bounds, max(reach / 4, finest if math.isfinite(finest) else 0.0))
+            for raster in self._rasters:
+                mask.mark_raster(raster.values, raster.geometry, raster.outside)
+            mask.mark_geometry(self._union)
+            self._clear_maps[key] = mask.clear_within(reach)
+        return self._clear_maps[key]
 
     def inside_bounds(self, xs, ys) -> np.ndarray:
         """Whether points lie inside the world's bounds."""
