@@ -1,0 +1,88 @@
+"""The coarse maps that let the search skip exact checks must never skip a needed one.
+
+A state in a cell that ``World.clear_map(reach)`` calls clear must have every action of
+length ``reach`` free; one in a cell ``TerrainModel.uniform_map`` calls clear must see only
+the default cost along them.  Checked against the exact tests on random worlds, with
+occupancy grids and cost grids of awkward resolutions and origins.
+"""
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, seed, settings
+from hypothesis import strategies as st
+
+from core_helpers import box, region
+from terrain_planner.grids import GridGeometry
+from terrain_planner.terrain import CostGrid, TerrainModel
+from terrain_planner.vehicle import Lattice, VehicleParams
+from terrain_planner.world import OccupancyGrid, World
+
+
+@st.composite
+def worlds(draw):
+    rng = np.random.default_rng(draw(st.integers(0, 2**31)))
+    obstacles = [box(x, y, x + w, y + h) for x, y, w, h in
+                 zip(rng.uniform(0, 11, 3), rng.uniform(0, 9, 3), rng.uniform(0.05, 1.5, 3), rng.uniform(0.05, 1.5, 3))]
+    res = draw(st.sampled_from([0.03, 0.05, 0.1, 0.173]))
+    origin = (draw(st.floats(-0.5, 0.5)), draw(st.floats(-0.5, 0.5)))
+    w, h = int(11 / res), int(9 / res)
+    occ = np.zeros((h, w), dtype=np.int8)
+    for _ in range(4):  # thin walls, one cell wide
+        r, c = rng.integers(0, h), rng.integers(0, w)
+        occ[r, c:c + rng.integers(1, 40)] = 100
+    regions = [region(float(rng.uniform(1.5, 4)), x, y, x + 1.0, y + 0.7)
+               for x, y in zip(rng.uniform(0, 11, 3), rng.uniform(0, 9, 3))]
+    grid_costs = np.ones((40, 50))
+    grid_costs[rng.integers(0, 40, 6), rng.integers(0, 50, 6)] = 3.0
+    cost_grid = CostGrid(grid_costs, GridGeometry(50, 40, 0.21, (1.3, 0.7)))
+    terrain = TerrainModel(regions, cost_grid if draw(st.booleans()) else None)
+    world = World((0, 0, 12, 10), obstacles, OccupancyGrid(occ, GridGeometry(w, h, res, origin)),
+                  allow_unknown=draw(st.booleans()), terrain=terrain)
+    return world, draw(st.integers(1, 4))
+
+
+@seed(20261213)
+@settings(max_examples=30, deadline=None, derandomize=True, suppress_health_check=list(HealthCheck))
+@given(worlds())
+def test_clear_cells_need_no_exact_check(case):
+    world, level = case
+    lattice = Lattice(VehicleParams(), level, sample_spacing=0.02)
+    clear = world.clear_map(lattice.step)
+    uniform = world.terrain.uniform_map(world.bounds, lattice.step)
+    rng = np.random.default_rng(level)
+    xs, ys = rng.uniform(-0.2, 12.2, 4000), rng.uniform(-0.2, 10.2, 4000)
+    rel = lattice.primitives[:, :, :, :2]
+    n_clear = n_uniform = 0
+    for x, y in zip(xs, ys):
+        k = int(rng.integers(lattice.n_headings))
+        pts = rel[k] + (x, y)
+        if clear.is_clear(x, y):
+            n_clear += 1
+            assert not world.blocked_polylines(pts).any(), (x, y, k)
+        if uniform.is_clear(x, y):
+            n_uniform += 1
+            t = world.terrain.cost_at(pts[..., 0], pts[..., 1])
+            assert np.all(t == world.terrain.default_cost), (x, y, k)
+    assert n_clear > 100 and n_uniform > 100  # the maps do clear most of the free space
+
+
+def test_clear_map_is_empty_where_everything_is_near_an_obstacle():
+    world = World((0, 0, 3, 3), [box(1.2, 1.2, 1.8, 1.8)])
+    clear = world.clear_map(0.9)
+    assert not any(clear.is_clear(x, y) for x in np.linspace(0, 3, 31) for y in np.linspace(0, 3, 31))
+
+
+def test_clear_map_clears_open_ground_far_from_edges():
+    world = World((0, 0, 20, 20))
+    clear = world.clear_map(0.9)
+    assert clear.is_clear(10.0, 10.0)
+    assert not clear.is_clear(0.5, 10.0)   # an action could leave the world
+    assert not clear.is_clear(10.0, 19.5)
+    assert not clear.is_clear(-1.0, 10.0)  # outside
+
+
+@pytest.mark.parametrize("cost", [2.0, 0.5])
+def test_uniform_map_marks_cheaper_and_dearer_regions(cost):
+    terrain = TerrainModel([region(cost, 8, 8, 9, 9)])
+    uniform = terrain.uniform_map((0, 0, 20, 20), 0.9)
+    assert uniform.is_clear(3.0, 3.0)
+    assert not uniform.is_clear(8.5, 8.5) and not uniform.is_clear(7.3, 8.5)
