@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from shapely.geometry import Polygon
 
@@ -47,11 +49,11 @@ def field_100m(seed: int = 2026, as_grid: bool = False):
     return occ, geometry, terrain, (3.0, 3.0, 0.0), (97.0, 97.0)
 
 
-def maze_50m(seed: int = 7):
-    """50 x 50 m at 0.05 m: a grid maze whose corridors are 1.3 m wide (a little over 2 rho)."""
+def maze_50m(seed: int = 7, corridor: float = 1.3, wall: float = 0.3):
+    """50 x 50 m at 0.05 m: a grid maze of ``corridor`` wide passages between ``wall`` thick walls [m]."""
     rng = np.random.default_rng(seed)
     res, n = 0.05, 1000
-    cell, wall = 1.6, 0.3                       # corridor 1.3 m between 0.3 m walls
+    cell = corridor + wall
     cells = int(50 // cell)
     occ = np.full((n, n), 100, dtype=np.int8)
 
@@ -77,7 +79,10 @@ def maze_50m(seed: int = 7):
         stack.append((nx, ny))
     geometry = GridGeometry(n, n, res, (0.0, 0.0))
     half = cell / 2 + wall / 2
-    return occ, geometry, TerrainModel(), (half, half, 0.0), ((cells - 1) * cell + half, (cells - 1) * cell + half)
+    # The robot stands 22.5 degrees off the corridors' axis: the i = 1 lattice (headings 22.5 + k 90
+    # degrees) cannot follow a corridor, so the planner has to refine.
+    start = (half, half, math.pi / 8)
+    return occ, geometry, TerrainModel(), start, ((cells - 1) * cell + half, (cells - 1) * cell + half)
 
 
 def world_from(occ, geometry, terrain) -> World:

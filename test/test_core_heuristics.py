@@ -8,7 +8,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from core_helpers import box, region, world_with
-from terrain_planner.heuristics import CellGrid, GoalRegion, _moves, build_heuristic, cell_costs
+from terrain_planner.heuristics import CellGrid, GoalRegion, _moves, build_heuristic, cell_costs, move_edges
 from terrain_planner.vehicle import Lattice, VehicleParams
 
 LATTICE = Lattice(VehicleParams(), 1)
@@ -72,6 +72,24 @@ def test_obstacles_and_terrain_shape_the_wavefront():
 
 
 @pytest.mark.parametrize("name", ["manhattan", "dubins", "reeds_shepp"])
+def test_a_wall_thinner_than_a_cell_still_blocks_the_wavefront(name):
+    # A 0.1 m wall at x = 4.65 (between cell centres) with a gap at the top; cells are 0.9 m,
+    # so no cell is blocked.
+    lattice = Lattice(VehicleParams(), 1)
+    wall = [box(4.6, 0.0, 4.7, 7.0)]
+    goal = GoalRegion(7.0, 1.0, lattice.dx / 2)
+    walled = build_heuristic(name, world_with(bounds=(0, 0, 9, 9), obstacles=wall), lattice, goal)
+    open_ = build_heuristic(name, world_with(bounds=(0, 0, 9, 9)), lattice, goal)
+    assert np.isfinite(cell_costs(world_with(bounds=(0, 0, 9, 9), obstacles=wall), walled.grid)[:7, 4:6]).all()
+    here = (1.0, 1.0, 0.0)      # straight across the wall from the goal
+    assert walled.at(*here) >= open_.at(*here) + 6.0   # round by the gap at y = 7 m
+    # Through a gap 0.6 m wide (narrower than a cell) the wavefront still passes.
+    slit = [box(4.6, 0.0, 4.7, 3.0), box(4.6, 3.6, 4.7, 9.0)]
+    slitted = build_heuristic(name, world_with(bounds=(0, 0, 9, 9), obstacles=slit), lattice, goal)
+    assert np.isfinite(slitted.at(*here)) and slitted.at(*here) < walled.at(*here)
+
+
+@pytest.mark.parametrize("name", ["manhattan", "dubins", "reeds_shepp"])
 def test_bucket_wavefront_equals_scipy_dijkstra(name):
     rng = np.random.default_rng(7)
     lattice = Lattice(VehicleParams(), 2)
@@ -87,7 +105,8 @@ def test_bucket_wavefront_equals_scipy_dijkstra(name):
     rows, cols = goal.seed_ranges(grid)
     goal_t = t[rows, cols]
     t[rows, cols] = np.where(np.isinf(goal_t), 1.0, goal_t)
-    from_heading, di, dj = _moves(name, grid, lattice)
+    from_heading, di, dj = moves = _moves(name, grid, lattice)
+    edge_ok, edge_index = move_edges(world, grid, moves)
     K = grid.n_headings
     src, dst, wgt = [], [], []
     for iy in range(grid.ny):
@@ -95,7 +114,8 @@ def test_bucket_wavefront_equals_scipy_dijkstra(name):
             for k in range(K):
                 for m in range(from_heading.shape[0]):
                     ux, uy = ix - di[m, k], iy - dj[m, k]
-                    if 0 <= ux < grid.nx and 0 <= uy < grid.ny:
+                    if 0 <= ux < grid.nx and 0 <= uy < grid.ny and \
+                            edge_ok[edge_index[m, k], uy * grid.nx + ux]:
                         w = lattice.step * 0.5 * (t[uy, ux] + t[iy, ix])
                         if np.isfinite(w):
                             # Edge from the goal side, so one run gives cost-to-go.

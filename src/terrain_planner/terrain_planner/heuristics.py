@@ -207,6 +207,60 @@ def cell_costs(world: World, grid: CellGrid, probes: int = 3) -> np.ndarray:
     return t
 
 
+def edge_free(world: World, grid: CellGrid, displacements: np.ndarray) -> np.ndarray:
+    """Whether the straight line between cell centres is free, per displacement.
+
+    Blocking cells alone lets a wall thinner than a cell vanish from the
+    wavefront (no cell centre, or no whole cell, lies in it); blocking the
+    moves that cross it keeps it.  Only cells near an obstacle are sampled.
+
+    Parameters
+    ----------
+    world : World
+    grid : CellGrid
+    displacements : numpy.ndarray
+        (D, 2) integer (column, row) displacements of the moves.
+
+    Returns
+    -------
+    numpy.ndarray
+        (D, ny * nx) bool, indexed by the cell the move starts from.
+    """
+    D = len(displacements)
+    free = np.ones((D, grid.ny * grid.nx), dtype=bool)
+    if not D:
+        return free
+    lengths = np.hypot(displacements[:, 0], displacements[:, 1]) * grid.dx
+    xs, ys = grid.centres()
+    cx, cy = np.meshgrid(xs, ys)
+    cx, cy = cx.ravel(), cy.ravel()
+    clear = world.clear_map(float(lengths.max()))
+    near = np.flatnonzero(~np.frombuffer(clear.flags, dtype=np.uint8).astype(bool)[
+        _clear_index(clear, cx, cy)])
+    if not near.size:
+        return free
+    for d, (di, dj) in enumerate(displacements):
+        normal = np.array([-dj, di]) * grid.dx / lengths[d]
+        open_lines = np.zeros(near.size, dtype=np.int64)
+        # Like a cell, a move stays open if any of three parallel lines from cell to cell is
+        # free: a wall across the move blocks all three, a passage narrower than a cell keeps
+        # one.  (A thin wall through a line of cell centres can still be stepped over in two
+        # moves at a coarse level, each using the free part of that cell; finer levels see it.)
+        for offset in (-1 / 3, 0.0, 1 / 3):
+            ax = cx[near] + offset * normal[0]
+            ay = cy[near] + offset * normal[1]
+            open_lines += ~world.blocked_segments(ax, ay, ax + di * grid.dx, ay + dj * grid.dx)
+        free[d, near] = open_lines >= 1
+    return free
+
+
+def _clear_index(clear, xs, ys):
+    """Flat index into a ClearMap of points inside its grid."""
+    col = np.clip(np.floor((xs - clear.origin[0]) / clear.cell).astype(np.int64), 0, clear.nx - 1)
+    row = np.clip(np.floor((ys - clear.origin[1]) / clear.cell).astype(np.int64), 0, clear.ny - 1)
+    return row * clear.nx + col
+
+
 def _moves(name: str, grid: CellGrid, lattice: Lattice):
     """Predecessor moves of a neighbourhood.
 
@@ -245,8 +299,16 @@ def _moves(name: str, grid: CellGrid, lattice: Lattice):
     return np.array(from_heading), np.array(di), np.array(dj)
 
 
+def move_edges(world: World, grid: CellGrid, moves):
+    """The ``edges`` argument of :func:`wavefront` for a neighbourhood's moves."""
+    _, di, dj = moves
+    pairs = np.stack([di.ravel(), dj.ravel()], axis=1)
+    displacements, index = np.unique(pairs, axis=0, return_inverse=True)
+    return edge_free(world, grid, displacements), index.reshape(di.shape)
+
+
 def wavefront(grid: CellGrid, t: np.ndarray, goal_nodes: np.ndarray, moves, step: float,
-              check_budget: Callable[[], None] | None = None) -> np.ndarray:
+              check_budget: Callable[[], None] | None = None, edges=None) -> np.ndarray:
     """Cost to reach any goal node from every node, by a bucketed Dijkstra.
 
     Parameters
@@ -263,6 +325,9 @@ def wavefront(grid: CellGrid, t: np.ndarray, goal_nodes: np.ndarray, moves, step
         Length of one move [m]; also the smallest move cost.
     check_budget : callable, optional
         Called between passes; raises to stop.
+    edges : tuple of numpy.ndarray, optional
+        ``(free, index)``: :func:`edge_free` of the moves' displacements and,
+        (M, K), which displacement each move has; moves not free are skipped.
 
     Returns
     -------
@@ -300,6 +365,9 @@ def wavefront(grid: CellGrid, t: np.ndarray, goal_nodes: np.ndarray, moves, step
             ux = ix - move_di[m, k]
             uy = iy - move_dj[m, k]
             ok = (ux >= 0) & (ux < nx) & (uy >= 0) & (uy < ny)
+            if edges is not None:
+                inside = np.flatnonzero(ok)
+                ok[inside] = edges[0][edges[1][m, k[inside]], uy[inside] * nx + ux[inside]]
             ucell = uy[ok] * nx + ux[ok]
             u = ucell * K + ku[ok]
             nd = base[ok] + step * 0.5 * (t_flat[ucell] + t_here[ok])
@@ -367,11 +435,15 @@ def build_heuristic(name: str, world: World, lattice: Lattice, goal: GoalRegion,
             plane = CellGrid(grid.origin, grid.dx, grid.nx, grid.ny, 1)
             gy, gx = np.mgrid[rows, cols]
             goal_nodes = (gy * grid.nx + gx).ravel()
-            dist = wavefront(plane, t, goal_nodes, _moves(name, plane, lattice), lattice.step, check_budget)
+            moves = _moves(name, plane, lattice)
+            dist = wavefront(plane, t, goal_nodes, moves, lattice.step, check_budget,
+                             move_edges(world, plane, moves))
             values = np.repeat(dist, K, axis=2)
         else:
             gy, gx, gk = np.meshgrid(np.arange(rows.start, rows.stop), np.arange(cols.start, cols.stop),
                                      layers, indexing="ij")
             goal_nodes = ((gy * grid.nx + gx) * K + gk).ravel()
-            values = wavefront(grid, t, goal_nodes, _moves(name, grid, lattice), lattice.step, check_budget)
+            moves = _moves(name, grid, lattice)
+            values = wavefront(grid, t, goal_nodes, moves, lattice.step, check_budget,
+                               move_edges(world, grid, moves))
     return Heuristic(name, grid, values, time.perf_counter() - started)

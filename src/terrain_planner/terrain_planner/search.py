@@ -249,7 +249,9 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
             acts.append(ACTIONS[a])
             costs.append(g)
             budget.generated += 1
-            push(open_list, (min(f_next, _INF), -rank, len(xs) - 1))
+            # Where the wavefront never arrived (h = inf) the state is still searched, after
+            # every state it did reach and cheapest first, not deepest first.
+            push(open_list, (f_next if f_next < _INF else _INF + rank, -rank, len(xs) - 1))
     raise NoPathFound(
         f"no path at resolution {lattice.level} after exploring {explored} states "
         f"(every reachable cell was searched)",

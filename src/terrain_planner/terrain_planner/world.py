@@ -153,6 +153,36 @@ class World:
             blocked |= raster.at(xs, ys)
         return blocked
 
+    def blocked_segments(self, x0, y0, x1, y1) -> np.ndarray:
+        """Whether each straight segment leaves the bounds or touches an obstacle.
+
+        Polygons are tested exactly; raster layers at points half a cell apart.
+
+        Parameters
+        ----------
+        x0, y0, x1, y1 : numpy.ndarray
+            (m,) end points [m].
+
+        Returns
+        -------
+        numpy.ndarray
+            (m,) bool.
+        """
+        x0, y0, x1, y1 = (np.asarray(v, dtype=float) for v in (x0, y0, x1, y1))
+        blocked = ~(self.inside_bounds(x0, y0) & self.inside_bounds(x1, y1))
+        if self._rasters:
+            length = float(np.hypot(x1 - x0, y1 - y0).max(initial=0.0))
+            n = max(1, math.ceil(2 * length / self.finest_resolution))
+            frac = np.linspace(0.0, 1.0, n + 1)
+            px = x0[:, None] + frac * (x1 - x0)[:, None]
+            py = y0[:, None] + frac * (y1 - y0)[:, None]
+            for raster in self._rasters:
+                blocked |= raster.at(px, py).any(axis=1)
+        if self._union is not None:
+            lines = shapely.linestrings(np.stack([np.stack([x0, y0], -1), np.stack([x1, y1], -1)], axis=1))
+            blocked |= shapely.intersects(self._union, lines)
+        return blocked
+
     def blocked_polylines(self, points: np.ndarray) -> np.ndarray:
         """Whether each polyline leaves the bounds or touches an obstacle.
 
