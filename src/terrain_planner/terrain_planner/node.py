@@ -459,9 +459,10 @@ class PlannerNode(Node):
                 kind = self._map_options.terrain_mask_kind
             grid = conv.occupancy_from_msg(msg, max_cells, "terrain_mask")
             conv.check_frame(msg.header.frame_id, map_frame, "terrain_mask")
-            conv.mask_cost_grid(grid, kind)  # fails now rather than at plan time
+            # Converted once per message (and here, so it fails now rather than at plan time).
+            costs = conv.mask_cost_grid(grid, kind)
             with self._cv:
-                self._mask, self._mask_frame = grid, msg.header.frame_id
+                self._mask, self._mask_frame = (grid, kind, costs), msg.header.frame_id
                 self._versions[2] += 1
             self.get_logger().info(f"terrain_mask: {grid.geometry.width} x {grid.geometry.height} cells "
                                    f"of {grid.geometry.resolution:.6g} m, read as {kind}")
@@ -580,7 +581,9 @@ class PlannerNode(Node):
         mask = None
         if inputs.mask is not None:
             conv.check_frame(inputs.mask_frame, map_frame, "terrain_mask")
-            mask = conv.mask_cost_grid(inputs.mask, inputs.map_options.terrain_mask_kind)
+            grid, kind, mask = inputs.mask
+            if kind != inputs.map_options.terrain_mask_kind:  # the parameter changed after the mask arrived
+                mask = conv.mask_cost_grid(grid, inputs.map_options.terrain_mask_kind)
         terrain, note = conv.terrain_model(inputs.terrain, mask)
         if note:
             self.get_logger().warning(f"terrain: {note}")

@@ -8,6 +8,9 @@ Keys (lengths in m, angles in rad)::
     vehicle: {velocity, wheelbase, max_steer}
     start: [x, y, theta]
     goal: [x, y]                          # optional third value: heading
+    expect: {...}                         # what tests check of the plan (free-form)
+    queries:                              # optional: more start/goal pairs on the same world
+    - {name: round_the_bay, start: [x, y, theta], goal: [x, y], expect: {...}}
     default_cost: 1.0
     obstacles: [[[x, y], ...], ...]       # polygons
     terrain: [{cost, polygon: [[x, y], ...], label}]
@@ -15,6 +18,7 @@ Keys (lengths in m, angles in rad)::
       # or {image, resolution, origin, mode, negate, occupied_thresh, free_thresh}
     terrain_mask: {map: PATH/TO/MASK.yaml, kind: speed_percent | cost}
     map: {occupied_threshold: 65, allow_unknown: true, inflation_radius: 0.0}
+      # read like the node's parameters of the same names
     planner: {heuristic, max_resolution, max_planning_time, max_iterations,
               goal_tolerance, goal_heading, goal_heading_tolerance, anytime, cost_model}
     paper: {...}                          # the paper's figures, for the reproduction table
@@ -41,6 +45,29 @@ _TOP_KEYS = {"name", "description", "bounds", "vehicle", "start", "goal", "defau
              "terrain", "occupancy", "terrain_mask", "map", "planner", "paper", "expect", "queries"}
 _MAP_KEYS = {"occupied_threshold", "allow_unknown", "inflation_radius"}
 _MASK_KINDS = ("speed_percent", "cost")
+_QUERY_KEYS = {"name", "start", "goal", "expect"}
+
+
+@dataclass(frozen=True)
+class Query:
+    """One start/goal pair of a scenario.
+
+    Attributes
+    ----------
+    name : str
+        ``main`` for the scenario's top-level ``start``/``goal``.
+    start : tuple of float
+        (x [m], y [m], theta [rad]).
+    goal : tuple of float
+        (x [m], y [m]) or (x, y, theta [rad]).
+    expect : dict
+        The query's ``expect`` entry (empty when absent).
+    """
+
+    name: str
+    start: tuple
+    goal: tuple
+    expect: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -63,6 +90,9 @@ class Scenario:
     terrain : list of dict
         ``{cost, polygon, label}`` entries.
     source : pathlib.Path or None
+    queries : tuple of Query
+        Every start/goal pair: the top-level one (``main``) first, then the
+        ``queries`` entries.  ``start`` and ``goal`` are those of the first.
     """
 
     name: str
@@ -74,6 +104,21 @@ class Scenario:
     obstacles: list = field(default_factory=list, repr=False)
     terrain: list = field(default_factory=list, repr=False)
     source: Path | None = None
+    queries: tuple = ()
+
+    def query(self, name: str) -> "Scenario":
+        """A copy whose ``start`` and ``goal`` are those of the query ``name``.
+
+        Raises
+        ------
+        InvalidInput
+            No query has that name.
+        """
+        for q in self.queries:
+            if q.name == name:
+                return dataclasses.replace(self, start=q.start, goal=q.goal)
+        raise InvalidInput(f"scenario {self.name!r} has no query {name!r}; it has "
+                           f"{', '.join(q.name for q in self.queries)}")
 
     def with_settings(self, **changes) -> "Scenario":
         """A copy with some planner settings replaced."""
@@ -109,7 +154,21 @@ def _fields_from(section, cls, what: str, rename=None) -> dict:
 
 
 def load_occupancy(spec, base: Path):
-    """The OccupancyGrid of a scenario's ``occupancy`` entry."""
+    """The OccupancyGrid of a scenario's ``occupancy`` entry.
+
+    Parameters
+    ----------
+    spec : str or dict
+        A map_server YAML path (relative to ``base``) or an inline
+        ``{image, resolution [m/cell], origin [m, m, rad], mode, negate, occupied_thresh, free_thresh}``.
+    base : pathlib.Path
+        Directory of the scenario file.
+
+    Raises
+    ------
+    InvalidInput
+        From :func:`.maps.load_map`, or a spec of the wrong shape.
+    """
     if isinstance(spec, str):
         return load_map(base / spec).grid
     if isinstance(spec, dict) and "image" in spec:
@@ -126,7 +185,21 @@ def load_occupancy(spec, base: Path):
 
 
 def load_cost_mask(spec, base: Path) -> CostGrid:
-    """The cost grid of a scenario's ``terrain_mask`` entry."""
+    """The cost grid of a scenario's ``terrain_mask`` entry.
+
+    Parameters
+    ----------
+    spec : dict
+        ``{map: PATH (relative to base), kind: speed_percent | cost}``; see
+        :func:`.maps.speed_mask_costs` and :func:`.maps.cost_mask_costs`.
+    base : pathlib.Path
+        Directory of the scenario file.
+
+    Raises
+    ------
+    InvalidInput
+        Unknown kind, or from :func:`.maps.load_map`.
+    """
     if not isinstance(spec, dict) or "map" not in spec:
         raise InvalidInput(f"terrain_mask must be {{map: PATH, kind: speed_percent|cost}}, got {spec!r}")
     kind = spec.get("kind", "speed_percent")
@@ -135,6 +208,26 @@ def load_cost_mask(spec, base: Path) -> CostGrid:
     grid = load_map(base / spec["map"]).grid
     convert = speed_mask_costs if kind == "speed_percent" else cost_mask_costs
     return CostGrid(convert(grid.data), grid.geometry)
+
+
+def _queries(data: dict, start: tuple, goal: tuple) -> tuple:
+    """The scenario's queries: the top-level pair as ``main``, then the ``queries`` list."""
+    out = [Query("main", start, goal, data.get("expect") or {})]
+    extra = data.get("queries") or []
+    if not isinstance(extra, list):
+        raise InvalidInput(f"queries must be a list of {{name, start, goal, expect}}, got {extra!r}")
+    for n, entry in enumerate(extra):
+        if not isinstance(entry, dict) or set(entry) - _QUERY_KEYS or not {"start", "goal"} <= set(entry):
+            raise InvalidInput(f"query {n} must be {{name, start, goal, expect}} with start and goal, got {entry!r}")
+        name = str(entry.get("name", f"query {n}"))
+        if any(q.name == name for q in out):
+            raise InvalidInput(f"query {n}: the name {name!r} is used twice")
+        expect = entry.get("expect") or {}
+        if not isinstance(expect, dict):
+            raise InvalidInput(f"query {name!r}: expect must be a mapping, got {expect!r}")
+        out.append(Query(name, _number_list(entry["start"], f"query {name!r} start", (3,)),
+                         _number_list(entry["goal"], f"query {name!r} goal", (2, 3)), expect))
+    return tuple(out)
 
 
 def scenario_from_dict(data: dict, base: Path = Path("."), source: Path | None = None) -> Scenario:
@@ -189,7 +282,8 @@ def scenario_from_dict(data: dict, base: Path = Path("."), source: Path | None =
     world = World(bounds, obstacles, occupancy, terrain=terrain, **map_opts)
     start = _number_list(data["start"], "start", (3,))
     goal = _number_list(data["goal"], "goal", (2, 3))
-    return Scenario(name, world, start, goal, settings, data, obstacles_raw, terrain_raw, source)
+    queries = _queries(data, start, goal)
+    return Scenario(name, world, start, goal, settings, data, obstacles_raw, terrain_raw, source, queries)
 
 
 def load_scenario(path: str | Path) -> Scenario:
