@@ -60,12 +60,34 @@ def scenario_case(path, heuristic):
     return case
 
 
+def messages_for(occ, geometry, terrain):
+    """The ROS messages a robot would send for a benchmark world (map + TerrainLayer)."""
+    from terrain_planner import conversions as conv
+    from terrain_planner.world import OccupancyGrid
+
+    regions = [(list(r.polygon.exterior.coords)[:-1], r.cost, r.label) for r in terrain.regions]
+    return (conv.occupancy_to_msg(OccupancyGrid(occ, geometry), "map"),
+            conv.terrain_to_msg(regions, 1.0, terrain.cost_grid, "map"))
+
+
+def world_from_messages(map_msg, terrain_msg):
+    """What the node does with them: check, convert, build the World."""
+    from terrain_planner import conversions as conv
+    from terrain_planner.world import World
+
+    occupancy = conv.occupancy_from_msg(map_msg)
+    terrain, _ = conv.terrain_model(conv.terrain_from_msg(terrain_msg), None)
+    return World(None, (), occupancy, terrain=terrain)
+
+
 def map_case(name, make, settings, warm=False):
+    """Cold: from the map and terrain messages to the path.  Warm: a new start, heuristic kept."""
     occ, geometry, terrain, start, goal = make()
+    map_msg, terrain_msg = messages_for(occ, geometry, terrain)
 
     def case():
         started = time.perf_counter()
-        world = world_from(occ, geometry, terrain)
+        world = world_from_messages(map_msg, terrain_msg)
         convert = time.perf_counter() - started
         planner = Planner(settings)
         if warm:
@@ -78,6 +100,148 @@ def map_case(name, make, settings, warm=False):
     return case
 
 
+def scenario_map_case(path, name):
+    """A scenario with a map_server map, cold from its OccupancyGrid (and mask) message."""
+    from terrain_planner import conversions as conv
+    from terrain_planner.maps import load_map
+    from terrain_planner.world import World
+
+    scenario = load_scenario(path)
+    base = scenario.world.occupancy
+    map_msg = conv.occupancy_to_msg(base, "map")
+    spec = scenario.raw.get("terrain_mask") or {}
+    mask_msg = conv.occupancy_to_msg(load_map(path.parent / spec["map"]).grid, "map") if spec else None
+    kind = spec.get("kind", "speed_percent")
+
+    def case():
+        started = time.perf_counter()
+        occupancy = conv.occupancy_from_msg(map_msg)
+        mask = conv.mask_cost_grid(conv.occupancy_from_msg(mask_msg), kind) if mask_msg is not None else None
+        terrain, _ = conv.terrain_model(None, mask)
+        w = scenario.world
+        world = World(None, (), occupancy, occupied_threshold=w.occupied_threshold, allow_unknown=w.allow_unknown,
+                      terrain=terrain, inflation_radius=w.inflation_radius)
+        convert = time.perf_counter() - started
+        r = Planner(scenario.settings).plan(world, scenario.start, scenario.goal)
+        return row(name, scenario.settings.heuristic, r, convert, time.perf_counter() - started)
+    return case
+
+
+def part_row(name, seconds, **extra):
+    out = {"scenario": name, "heuristic": "-", "convert_s": 0.0, "heuristic_s": 0.0, "search_s": 0.0,
+           "total_s": seconds, "explored_states": 0, "generated_states": 0, "expansions_per_s": 0.0,
+           "length_m": 0.0, "cost": 0.0, "resolution": 0}
+    out.update(extra)
+    return out
+
+
+def convert_case():
+    """A 1,000,000-cell OccupancyGrid message to the planner's obstacle grid."""
+    occ, geometry, terrain, _, _ = field_100m()
+    map_msg, _ = messages_for(occ, geometry, terrain)
+
+    def case():
+        from terrain_planner import conversions as conv
+        from terrain_planner.world import World
+
+        started = time.perf_counter()
+        World(None, (), conv.occupancy_from_msg(map_msg))
+        return part_row("convert_occupancy_1M", time.perf_counter() - started)
+    return case
+
+
+def terrain_case():
+    """50 terrain polygons evaluated on every cell of the i = 4 heuristic grid of field_100m."""
+    import numpy as np
+    from shapely.geometry import Polygon
+
+    from terrain_planner.heuristics import CellGrid
+    from terrain_planner.terrain import TerrainModel, TerrainRegion
+    from terrain_planner.vehicle import Lattice, VehicleParams
+    from terrain_planner.world import World
+
+    rng = np.random.default_rng(50)
+    regions = []
+    for k in range(50):
+        cx, cy = rng.uniform(5, 95, 2)
+        angles = np.sort(rng.uniform(0, 2 * np.pi, 9))
+        radii = rng.uniform(2, 6) * rng.uniform(0.6, 1.0, 9)
+        poly = Polygon(np.column_stack([cx + radii * np.cos(angles), cy + radii * np.sin(angles)]))
+        regions.append(TerrainRegion(poly, float(rng.uniform(1.5, 5.0)), f"patch {k}"))
+    grid = CellGrid.for_world(World((0, 0, 100, 100)), Lattice(VehicleParams(), 4))
+    xs, ys = grid.centres()
+
+    def case():
+        started = time.perf_counter()
+        TerrainModel(regions).cost_on_grid(xs, ys)
+        return part_row("terrain_50_polygons_i4_grid", time.perf_counter() - started,
+                        cells=int(grid.nx * grid.ny))
+    return case
+
+
+def heuristic_case():
+    """The i = 4 dubins wavefront on field_100m against one scipy dijkstra call on its graph."""
+    import numpy as np
+    from reference import scipy_heuristic
+
+    from terrain_planner.heuristics import build_heuristic, cell_costs, CellGrid, _moves, move_edges
+    from terrain_planner.vehicle import Lattice
+
+    occ, geometry, terrain, start, goal = field_100m()
+    world = world_from(occ, geometry, terrain)
+    lattice = Lattice(PlannerSettings().vehicle, 4)
+    region = Planner(PlannerSettings()).goal_region(goal, lattice)
+
+    def case():
+        world._clear_maps.clear()  # as on a new map
+        started = time.perf_counter()
+        h = build_heuristic("dubins", world, lattice, region)
+        total = time.perf_counter() - started
+        world._clear_maps.clear()
+        t0 = time.perf_counter()
+        grid = CellGrid.for_world(world, lattice)
+        cell_costs(world, grid)
+        t1 = time.perf_counter()
+        move_edges(world, grid, _moves("dubins", grid, lattice))
+        t2 = time.perf_counter()
+        ref = scipy_heuristic(world, lattice, region)
+        finite = np.isfinite(ref["values"])
+        same = bool(np.array_equal(finite, np.isfinite(h.values))
+                    and np.allclose(h.values[finite], ref["values"][finite], rtol=1e-9))
+        return part_row("heuristic_i4_field_100m", total, heuristic_s=total, states=int(h.values.size),
+                        cell_costs_s=t1 - t0, move_edges_s=t2 - t1, wavefront_s=total - (t2 - t0),
+                        scipy_graph_s=ref["build_s"], scipy_dijkstra_s=ref["dijkstra_s"],
+                        scipy_edges=ref["edges"], ratio_to_scipy=total / ref["dijkstra_s"],
+                        same_values_as_scipy=same)
+    return case
+
+
+def peak_memory_i4() -> dict:
+    """field_100m planned at i = 4 only, in a fresh process: its peak resident memory [MB]."""
+    code = (
+        "import resource, sys, time; sys.path.insert(0, %r)\n"
+        "from worlds import field_100m, world_from\n"
+        "from terrain_planner.planner import Planner, PlannerSettings\n"
+        "from terrain_planner.heuristics import build_heuristic\n"
+        "from terrain_planner.search import Budget, astar\n"
+        "from terrain_planner.vehicle import Lattice\n"
+        "occ, g, terrain, start, goal = field_100m()\n"
+        "world = world_from(occ, g, terrain)\n"
+        "s = PlannerSettings()\n"
+        "lat = Lattice(s.vehicle, 4, heading_offset=start[2], sample_spacing=min(s.sample_spacing, 0.09))\n"
+        "region = Planner(s).goal_region(goal, lat)\n"
+        "t = time.perf_counter(); h = build_heuristic('dubins', world, lat, region)\n"
+        "o = astar(world, lat, region, h, start, Budget(600, 10**8))\n"
+        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, o.explored, o.cost,"
+        " time.perf_counter() - t)\n") % str(HERE)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    if done.returncode != 0:
+        raise RuntimeError(done.stderr)
+    rss, explored, cost, seconds = done.stdout.split()
+    return part_row("field_100m_i4_only", float(seconds), explored_states=int(explored), cost=float(cost),
+                    resolution=4, peak_rss_mb_i4=float(rss))
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--runs", type=int, default=3)
@@ -88,7 +252,14 @@ def main() -> int:
               ("field_100m_grid", "dubins", map_case("field_100m_grid", lambda: field_100m(as_grid=True), big)),
               ("field_100m_warm_replan", "dubins", map_case("field_100m_warm_replan", field_100m, big, warm=True)),
               ("maze_50m", "dubins", map_case("maze_50m", maze_50m, big))]
-    rows = []
+    cases += [(p.stem + "_from_msg", "dubins", scenario_map_case(p, p.stem + "_from_msg")) for p in SCENARIOS
+              if load_scenario(p).world.occupancy is not None]
+    cases += [("convert_occupancy_1M", "-", convert_case()), ("terrain_50_polygons", "-", terrain_case()),
+              ("heuristic_i4", "-", heuristic_case())]
+    rows = [peak_memory_i4()]
+    print(f"field_100m at i = 4 only: peak RSS {rows[0]['peak_rss_mb_i4']:.0f} MB, "
+          f"{rows[0]['total_s']:.2f} s, explored {rows[0]['explored_states']}", flush=True)
+    rows[0].update(runs=1, total_min_s=rows[0]["total_s"], total_max_s=rows[0]["total_s"], peak_rss_mb=0.0)
     for name, heuristic, case in cases:
         rows.append(timed(case, args.runs))
         r = rows[-1]
@@ -96,6 +267,11 @@ def main() -> int:
               f"max {r['total_max_s']*1000:.1f}) convert {r['convert_s']*1000:6.1f} heur {r['heuristic_s']*1000:7.1f} "
               f"search {r['search_s']*1000:8.1f} explored {r['explored_states']:6d} i={r['resolution']} "
               f"len {r['length_m']:7.2f} rss {r['peak_rss_mb']:.0f} MB", flush=True)
+        if "ratio_to_scipy" in r:
+            print(f"    heuristic i=4: {r['states']} states, cell costs {r['cell_costs_s']:.3f} s, blocked moves "
+                  f"{r['move_edges_s']:.3f} s, wavefront {r['wavefront_s']:.3f} s; scipy dijkstra "
+                  f"{r['scipy_dijkstra_s']:.3f} s (+ {r['scipy_graph_s']:.3f} s to build its {r['scipy_edges']} "
+                  f"edges); ratio {r['ratio_to_scipy']:.2f}; same values: {r['same_values_as_scipy']}", flush=True)
     try:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
                                 cwd=HERE).stdout.strip()

@@ -1,8 +1,8 @@
 """The coarse maps that let the search skip exact checks must never skip a needed one.
 
 A state in a cell that ``World.clear_map(reach)`` calls clear must have every action of
-length ``reach`` free; one in a cell ``TerrainModel.uniform_map`` calls clear must see only
-the default cost along them.  Checked against the exact tests on random worlds, with
+length ``reach`` free; one in a cell ``TerrainModel.flat_map`` gives a cost must see only
+that cost along them.  Checked against the exact tests on random worlds, with
 occupancy grids and cost grids of awkward resolutions and origins.
 """
 import numpy as np
@@ -47,7 +47,7 @@ def test_clear_cells_need_no_exact_check(case):
     world, level = case
     lattice = Lattice(VehicleParams(), level, sample_spacing=0.02)
     clear = world.clear_map(lattice.step)
-    uniform = world.terrain.uniform_map(world.bounds, lattice.step)
+    flat = world.terrain.flat_map(world.bounds, lattice.step)
     rng = np.random.default_rng(level)
     xs, ys = rng.uniform(-0.2, 12.2, 4000), rng.uniform(-0.2, 10.2, 4000)
     rel = lattice.primitives[:, :, :, :2]
@@ -58,10 +58,11 @@ def test_clear_cells_need_no_exact_check(case):
         if clear.is_clear(x, y):
             n_clear += 1
             assert not world.blocked_polylines(pts).any(), (x, y, k)
-        if uniform.is_clear(x, y):
+        c = flat.cost(x, y)
+        if not np.isnan(c):
             n_uniform += 1
             t = world.terrain.cost_at(pts[..., 0], pts[..., 1])
-            assert np.all(t == world.terrain.default_cost), (x, y, k)
+            assert np.all(t == c), (x, y, k, c)
     assert n_clear > 100 and n_uniform > 100  # the maps do clear most of the free space
 
 
@@ -81,8 +82,9 @@ def test_clear_map_clears_open_ground_far_from_edges():
 
 
 @pytest.mark.parametrize("cost", [2.0, 0.5])
-def test_uniform_map_marks_cheaper_and_dearer_regions(cost):
-    terrain = TerrainModel([region(cost, 8, 8, 9, 9)])
-    uniform = terrain.uniform_map((0, 0, 20, 20), 0.9)
-    assert uniform.is_clear(3.0, 3.0)
-    assert not uniform.is_clear(8.5, 8.5) and not uniform.is_clear(7.3, 8.5)
+def test_flat_map_knows_the_cost_inside_and_outside_regions(cost):
+    terrain = TerrainModel([region(cost, 8, 8, 14, 14)])
+    flat = terrain.flat_map((0, 0, 20, 20), 0.9)
+    assert flat.cost(3.0, 3.0) == terrain.default_cost
+    assert flat.cost(11.0, 11.0) == pytest.approx(cost / min(cost, 1.0))   # well inside the region
+    assert np.isnan(flat.cost(8.2, 11.0)) and np.isnan(flat.cost(7.5, 11.0))  # near its edge

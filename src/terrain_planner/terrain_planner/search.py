@@ -167,9 +167,10 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     literal = cost_model == "paper_eq5"
     step_int = int(round(step * COST_SCALE))
     default_edges = (int(round(step * terrain.default_cost * COST_SCALE)),) * 3
-    # States with nothing within one action's reach skip the exact sweep and terrain tests.
+    # States with no obstacle, or one terrain cost, within one action's reach skip the exact tests.
     clear = world.clear_map(step)
-    flat = None if terrain.is_uniform else terrain.uniform_map(world.bounds, step)
+    flat = None if terrain.is_uniform else terrain.flat_map(world.bounds, step)
+    budget.check()
 
     xs, ys, ms, parents, acts, costs = [start[0]], [start[1]], [0], [-1], [0], [0]
     # Best rank (integer cost, or length for paper_eq5) that reached each cell.
@@ -210,8 +211,11 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
             free = (~world.blocked_polylines(pts)).tolist()
             if not any(free):
                 continue
-        if flat is None or flat.is_clear(x, y):
+        t_flat = terrain.default_cost if flat is None else flat.cost(x, y)
+        if t_flat == terrain.default_cost:
             edges = default_edges
+        elif t_flat == t_flat:  # not NaN: one cost all around
+            edges = (int(round(step * t_flat * COST_SCALE)),) * 3 if t_flat < math.inf else (None,) * 3
         else:
             if pts is None:
                 pts = rel[m] + (x, y)
@@ -237,8 +241,9 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
             best[cell * K + mk] = rank
             h_next = h_of[cell * K + layer_of[mk]]
             if literal:
-                t_here = terrain.default_cost if flat is None or flat.is_clear(ex, ey) else \
-                    float(terrain.cost_at(np.array([ex]), np.array([ey]))[0])
+                t_here = terrain.default_cost if flat is None else flat.cost(ex, ey)
+                if t_here != t_here:
+                    t_here = float(terrain.cost_at(np.array([ex]), np.array([ey]))[0])
                 f_next = rank + _scaled(t_here, h_next)
             else:
                 f_next = g + h_next

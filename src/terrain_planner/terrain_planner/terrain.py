@@ -11,6 +11,7 @@ less than its length, which keeps the heuristics' lower bounds.
 from __future__ import annotations
 
 import math
+from array import array
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,7 +19,7 @@ import shapely
 from shapely.geometry import Polygon
 
 from .errors import InvalidInput
-from .grids import ClearMap, CoarseMask, GridGeometry, Raster
+from .grids import CoarseMask, GridGeometry, Raster
 
 
 def make_polygon(points, what: str) -> Polygon:
@@ -135,30 +136,46 @@ class TerrainModel:
         self._tree = shapely.STRtree([r.polygon for r in self.regions]) if self.regions else None
         for region in self.regions:
             shapely.prepare(region.polygon)
-        self._uniform_maps: dict[tuple, ClearMap] = {}
+        self._flat_maps: dict[tuple, FlatCostMap] = {}
 
     @property
     def is_uniform(self) -> bool:
         """True when every point costs the same (no regions, no grid)."""
         return not self.regions and self.cost_grid is None
 
-    def uniform_map(self, bounds, reach: float) -> ClearMap:
-        """Where the cost is the default everywhere within ``reach`` [m].
+    def flat_map(self, bounds, reach: float) -> "FlatCostMap":
+        """Where the cost is one value everywhere within ``reach`` [m], and that value.
 
-        There an action's cost is its length times the default cost, with no
-        point tests.  Built once per (bounds, reach) and kept.
+        No region boundary and no change between cost-grid cells lies within
+        ``reach`` of such a cell, so every action from there costs its length
+        times that value, with no point tests.  Built once per (bounds, reach).
         """
         key = (tuple(bounds), round(float(reach), 9))
-        if key not in self._uniform_maps:
+        if key not in self._flat_maps:
             res = self.cost_grid.geometry.resolution if self.cost_grid is not None else 0.0
             mask = CoarseMask(bounds, max(reach / 4, res))
             for region in self.regions:
-                mask.mark_geometry(region.polygon)
+                mask.mark_geometry(region.polygon.boundary)
             if self.cost_grid is not None:
-                costs = np.asarray(self.cost_grid.costs, dtype=float) / self.min_cost
-                mask.mark_raster(costs != self.default_cost, self.cost_grid.geometry, outside=False)
-            self._uniform_maps[key] = mask.clear_within(reach)
-        return self._uniform_maps[key]
+                c = np.asarray(self.cost_grid.costs, dtype=float)
+                edge = np.ones(c.shape, dtype=bool)  # the grid's rim borders the default cost
+                inner = np.zeros(c.shape, dtype=bool)
+                inner[1:-1, 1:-1] = True
+                edge &= ~inner
+                change = np.zeros(c.shape, dtype=bool)
+                change[:, 1:] |= c[:, 1:] != c[:, :-1]
+                change[:, :-1] |= c[:, 1:] != c[:, :-1]
+                change[1:, :] |= c[1:, :] != c[:-1, :]
+                change[:-1, :] |= c[1:, :] != c[:-1, :]
+                mask.mark_raster(edge | change, self.cost_grid.geometry, outside=False)
+            clear = mask.clear_within(reach)
+            flags = np.frombuffer(clear.flags, dtype=np.uint8).astype(bool)
+            xs = clear.origin[0] + (np.arange(clear.nx) + 0.5) * clear.cell
+            ys = clear.origin[1] + (np.arange(clear.ny) + 0.5) * clear.cell
+            cost = np.where(flags, self.cost_on_grid(xs, ys).ravel(), np.nan)
+            self._flat_maps[key] = FlatCostMap(clear.origin, clear.cell, clear.nx, clear.ny,
+                                               array("d", cost.tolist()))
+        return self._flat_maps[key]
 
     def cost_at(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
         """Normalised cost at world points; +inf where impassable.
@@ -213,3 +230,35 @@ class TerrainModel:
             gx, gy = np.meshgrid(xs, ys)
             best = np.maximum(best, self._grid.at(gx, gy) / self.min_cost)
         return np.where(best < 0, self.default_cost, best)
+
+
+@dataclass(frozen=True)
+class FlatCostMap:
+    """Answer of :meth:`TerrainModel.flat_map`: per coarse cell, the one cost within reach, or NaN.
+
+    Attributes
+    ----------
+    origin : tuple of float
+        Corner of cell (0, 0) [m].
+    cell : float
+        Cell edge [m].
+    nx, ny : int
+        Cells along x and y.
+    costs : array.array
+        Row-major normalised costs, NaN where the cost may vary within reach;
+        an ``array`` indexes fast from the search loop.
+    """
+
+    origin: tuple[float, float]
+    cell: float
+    nx: int
+    ny: int
+    costs: array
+
+    def cost(self, x: float, y: float) -> float:
+        """The cost all around a point, or NaN when it varies (or outside the grid)."""
+        col = math.floor((x - self.origin[0]) / self.cell)
+        row = math.floor((y - self.origin[1]) / self.cell)
+        if 0 <= col < self.nx and 0 <= row < self.ny:
+            return self.costs[row * self.nx + col]
+        return math.nan

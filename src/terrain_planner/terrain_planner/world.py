@@ -86,6 +86,9 @@ class World:
             raise InvalidInput(f"occupied_threshold must be in 1..100, got {occupied_threshold}")
         self.terrain = terrain if terrain is not None else TerrainModel()
         self.obstacles = tuple(obstacles)
+        self.occupied_threshold = int(occupied_threshold)
+        self.allow_unknown = bool(allow_unknown)
+        self.inflation_radius = float(inflation_radius)
         self.occupancy = occupancy
         union = shapely.union_all(self.obstacles) if self.obstacles else None
         if union is not None and inflation_radius > 0:
