@@ -226,6 +226,19 @@ def test_row_flip_negate_raw_and_ascii(tmp_path):
     assert scale.data.tolist() == [[0, 25, 50, 100]]
 
 
+def test_sixteen_bit_and_odd_depth_pgm(tmp_path):
+    # 16-bit P5 (big-endian): p = 1 - v / 65535; 30000 -> 0.542, unknown; 65000 -> 0.008, free.
+    image = tmp_path / "deep.pgm"
+    image.write_bytes(b"P5 3 1 65535\n" + np.array([0, 65000, 30000], dtype=">u2").tobytes())
+    doc = dict(image="deep.pgm", resolution=0.1, origin=[0, 0, 0], negate=0, occupied_thresh=0.65, free_thresh=0.25)
+    (tmp_path / "deep.yaml").write_text(yaml.safe_dump(doc))
+    assert load_map(tmp_path / "deep.yaml").grid.data.tolist() == [[100, 0, -1]]
+    # maxval 15: 3 -> p = 0.8 occupied, 12 -> 0.2 free, 8 -> 0.467 unknown.
+    (tmp_path / "odd.pgm").write_bytes(b"P5 3 1 15\n" + bytes([3, 12, 8]))
+    (tmp_path / "odd.yaml").write_text(yaml.safe_dump(dict(doc, image="odd.pgm")))
+    assert load_map(tmp_path / "odd.yaml").grid.data.tolist() == [[100, 0, -1]]
+
+
 def test_png_colour_and_alpha(tmp_path):
     # Colour: map_server averages R, G and B. Pure green: mean 85, p = 0.667 > 0.65, occupied
     # (a weighted luminance, 150, would read unknown).

@@ -59,25 +59,23 @@ _MAX_QUANTUM = 65535.0
 
 @dataclass(frozen=True)
 class Image:
-    """An image's channels as GraphicsMagick quanta (0..65535), image row order (row 0 at the top).
+    """An image's channels as integers, image row order (row 0 at the top).
 
     Attributes
     ----------
     rgb_sum : numpy.ndarray
-        (rows, cols) sum of the red, green and blue quanta.
+        (rows, cols) int64 sum of the red, green and blue values, 0..3 * maxval
+        (three times the value for a greyscale image).
     alpha : numpy.ndarray or None
-        (rows, cols) opacity quanta, 65535 = opaque; None when the image has
-        no alpha channel.
+        (rows, cols) int64 opacity 0..maxval, maxval = opaque; None when the
+        image has no alpha channel.
+    maxval : int
+        Full scale of one channel: 255 (8 bits) or 65535.
     """
 
     rgb_sum: np.ndarray
     alpha: np.ndarray | None
-
-
-def _quanta(values: np.ndarray, maxval: int) -> np.ndarray:
-    """Channel values 0..maxval scaled to 0..65535 as GraphicsMagick stores them (exact for 8 bits)."""
-    values = np.asarray(values, dtype=np.float64)
-    return values if maxval == 65535 else np.rint(values * (_MAX_QUANTUM / maxval))
+    maxval: int = 255
 
 
 def read_image(path: Path) -> Image:
@@ -101,7 +99,8 @@ def read_image(path: Path) -> Image:
     """
     data = path.read_bytes()
     if data[:2] in (b"P5", b"P2"):
-        return Image(3.0 * _read_pgm(data, path), None)
+        grey, maxval = _read_pgm(data, path)
+        return Image(3 * grey, None, maxval)
     try:
         from PIL import Image as PILImage
     except ImportError:  # pragma: no cover - Pillow comes with matplotlib
@@ -110,18 +109,18 @@ def read_image(path: Path) -> Image:
         with PILImage.open(path) as image:
             image.load()
             if image.mode in ("I;16", "I;16B", "I;16L", "I"):
-                grey = np.clip(np.asarray(image, dtype=np.float64), 0, 65535)  # 16-bit greyscale
-                return Image(3.0 * grey, None)
+                grey = np.clip(np.asarray(image, dtype=np.int64), 0, 65535)  # 16-bit greyscale
+                return Image(3 * grey, None, 65535)
             has_alpha = image.mode in ("RGBA", "LA", "PA") or "transparency" in image.info
-            rgba = _quanta(np.asarray(image.convert("RGBA" if has_alpha else "RGB")), 255)
+            rgba = np.asarray(image.convert("RGBA" if has_alpha else "RGB")).astype(np.int64)
     except (PILImage.UnidentifiedImageError, ValueError) as exc:
         raise InvalidInput(f"{path}: not a readable image ({exc})") from None
     # The plain mean of R, G and B is what map_server takes (not a weighted luminance).
     return Image(rgba[..., :3].sum(axis=-1), rgba[..., 3] if has_alpha else None)
 
 
-def _read_pgm(data: bytes, path: Path) -> np.ndarray:
-    """Pixels of a PGM file as quanta 0..65535, image row order."""
+def _read_pgm(data: bytes, path: Path) -> tuple[np.ndarray, int]:
+    """Pixels of a PGM file (int64, image row order) and their full scale, 255 or 65535."""
     tokens: list[bytes] = []
     pos = 0
     # Header: magic, width, height, maxval, separated by whitespace and comments.
@@ -161,7 +160,11 @@ def _read_pgm(data: bytes, path: Path) -> np.ndarray:
             raise InvalidInput(f"{path}: ASCII PGM raster holds something other than numbers") from None
     if pixels.size != width * height:
         raise InvalidInput(f"{path}: PGM holds {pixels.size} pixels, header says {width} x {height}")
-    return _quanta(np.minimum(pixels.reshape(height, width), maxval), maxval)
+    pixels = np.minimum(pixels.reshape(height, width).astype(np.int64), maxval)
+    if maxval in (255, 65535):
+        return pixels, maxval
+    # Other depths: GraphicsMagick scales them to its 16-bit quanta.
+    return np.rint(pixels * (_MAX_QUANTUM / maxval)).astype(np.int64), 65535
 
 
 def occupancy_from_image(image: Image, mode: str, negate: bool, occupied_thresh: float,
@@ -171,7 +174,7 @@ def occupancy_from_image(image: Image, mode: str, negate: bool, occupied_thresh:
     Parameters
     ----------
     image : Image
-        Channel quanta.
+        Channel values.
     mode : str
         ``trinary``, ``scale`` or ``raw``.
     negate : bool
@@ -191,11 +194,26 @@ def occupancy_from_image(image: Image, mode: str, negate: bool, occupied_thresh:
     """
     if mode not in MODES:
         raise InvalidInput(f"map mode must be one of {', '.join(MODES)}, got {mode!r}")
-    # shade: the mean channel on a 0..1 scale; trinary mode averages alpha in as a fourth channel.
-    if mode == "trinary" and image.alpha is not None:
-        shade = (image.rgb_sum + image.alpha) / 4.0 / _MAX_QUANTUM
+    # Trinary mode averages alpha in as a fourth channel.
+    with_alpha = mode == "trinary" and image.alpha is not None
+    total = image.rgb_sum + image.alpha if with_alpha else image.rgb_sum
+    channels = 4 if with_alpha else 3
+    # GraphicsMagick's 16-bit quanta: an 8-bit value v is 257 v, so shades match map_server's bit for bit.
+    per_value = _MAX_QUANTUM / image.maxval
+    if image.maxval == 255:
+        # Few distinct sums: classify each once and look the cells up (fast on millions of cells).
+        table = _classify(np.arange(channels * 255 + 1) * per_value / channels / _MAX_QUANTUM,
+                          mode, negate, occupied_thresh, free_thresh)
+        out = table[total]
     else:
-        shade = image.rgb_sum / 3.0 / _MAX_QUANTUM
+        out = _classify(total * per_value / channels / _MAX_QUANTUM, mode, negate, occupied_thresh, free_thresh)
+    if mode == "scale" and image.alpha is not None:
+        out[image.alpha < image.maxval] = -1  # not fully opaque
+    return out
+
+
+def _classify(shade: np.ndarray, mode: str, negate: bool, occupied_thresh: float, free_thresh: float) -> np.ndarray:
+    """OccupancyGrid values (int8) of shades 0..1: map_io.cpp's switch on the mode."""
     if mode == "raw":
         # std::round(shade * 255), kept when in 0..100, else unknown.
         value = np.floor(shade * 255.0 + 0.5)
@@ -207,8 +225,6 @@ def occupancy_from_image(image: Image, mode: str, negate: bool, occupied_thresh:
         out[band] = np.rint((occ[band] - free_thresh) / (occupied_thresh - free_thresh) * 100.0).astype(np.int8)
     out[occ < free_thresh] = 0
     out[occupied_thresh < occ] = 100
-    if mode == "scale" and image.alpha is not None:
-        out[image.alpha < _MAX_QUANTUM] = -1  # not fully opaque
     return out
 
 
