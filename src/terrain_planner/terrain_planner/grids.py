@@ -9,7 +9,8 @@ combine freely.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from array import array
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -220,8 +221,8 @@ class CoarseMask:
 
 
 @dataclass(frozen=True)
-class ClearMap:
-    """Answer of :meth:`CoarseMask.clear_within`: one byte per coarse cell, 1 = clear.
+class CoarseLookup:
+    """A coarse grid answering one value per cell from pure Python, for the search loop.
 
     Attributes
     ----------
@@ -231,18 +232,52 @@ class ClearMap:
         Cell edge [m].
     nx, ny : int
         Cells along x and y.
-    flags : bytes
-        Row-major flags; bytes index fast from pure Python in the search loop.
     """
 
     origin: tuple[float, float]
     cell: float
     nx: int
     ny: int
-    flags: bytes
+
+    def index(self, x: float, y: float) -> int:
+        """Row-major index of the cell holding a point [m], or -1 outside the grid."""
+        col = math.floor((x - self.origin[0]) / self.cell)
+        row = math.floor((y - self.origin[1]) / self.cell)
+        return row * self.nx + col if 0 <= col < self.nx and 0 <= row < self.ny else -1
+
+
+@dataclass(frozen=True)
+class ClearMap(CoarseLookup):
+    """Answer of :meth:`CoarseMask.clear_within`.
+
+    Attributes
+    ----------
+    flags : bytes
+        One byte per cell, 1 = clear (bytes index fast from Python).
+    """
+
+    flags: bytes = b""
 
     def is_clear(self, x: float, y: float) -> bool:
         """Whether the point's cell is clear (False outside the grid)."""
-        col = math.floor((x - self.origin[0]) / self.cell)
-        row = math.floor((y - self.origin[1]) / self.cell)
-        return 0 <= col < self.nx and 0 <= row < self.ny and self.flags[row * self.nx + col] == 1
+        i = self.index(x, y)
+        return i >= 0 and self.flags[i] == 1
+
+
+@dataclass(frozen=True)
+class FlatCostMap(CoarseLookup):
+    """Answer of :meth:`terrain.TerrainModel.flat_map`.
+
+    Attributes
+    ----------
+    costs : array.array
+        Per cell, the one normalised cost found everywhere within reach, or
+        NaN where it may vary.
+    """
+
+    costs: array = field(default_factory=lambda: array("d"))
+
+    def cost(self, x: float, y: float) -> float:
+        """The cost all around a point, or NaN when it varies (or outside the grid)."""
+        i = self.index(x, y)
+        return self.costs[i] if i >= 0 else math.nan

@@ -20,10 +20,11 @@ action moves at most one cell along each axis, and costs at least one step),
 so it is admissible and consistent on the lattice.  ``none`` is zero
 everywhere (the Dijkstra baseline).
 
-The wavefront is Dijkstra's algorithm run as a vectorised bucket queue: every
-move costs at least one step (costs are normalised to >= 1), so all nodes
-within one step of the smallest open distance are final and are expanded
-together in one numpy pass.  The budget is checked between passes.
+The wavefront is Dijkstra's algorithm run as a vectorised bucket queue (Dial's):
+every move costs at least one step (costs are normalised to >= 1), so with
+buckets one step wide every node in the lowest bucket is final, and the whole
+bucket is expanded together in one numpy pass.  The budget is checked between
+passes.
 """
 
 from __future__ import annotations
@@ -339,19 +340,22 @@ def wavefront(grid: CellGrid, t: np.ndarray, goal_nodes: np.ndarray, moves, step
     t_flat = t.ravel()
     dist = np.full(grid.size, np.inf)
     final = np.zeros(grid.size, dtype=bool)
-    open_nodes = np.unique(goal_nodes)
-    open_dist = np.zeros(len(open_nodes))
-    dist[open_nodes] = 0.0
-    # Moves cost >= step, so nodes closer than one step to the front are final.
+    owner = np.zeros(grid.size, dtype=np.int64)  # scratch for removing duplicate nodes
+    seeds = np.unique(goal_nodes)
+    dist[seeds] = 0.0
+    # Dial's bucket queue: every move costs >= step, so bucket b holds distances in
+    # [b w, (b + 1) w) with w just under one step, and the lowest bucket is final.
     width = step * (1 - 1e-9)
-    while open_nodes.size:
+    buckets: dict[int, list] = {0: [(seeds, np.zeros(len(seeds)))]}
+    while buckets:
         if check_budget is not None:
             check_budget()
-        sel = open_dist < open_dist.min() + width
-        nodes, nodes_dist = open_nodes[sel], open_dist[sel]
-        open_nodes, open_dist = open_nodes[~sel], open_dist[~sel]
-        fresh = (nodes_dist <= dist[nodes]) & ~final[nodes]
-        nodes = np.unique(nodes[fresh])
+        entries = buckets.pop(min(buckets))
+        nodes = np.concatenate([n for n, _ in entries])
+        nodes_dist = np.concatenate([d for _, d in entries])
+        nodes = nodes[(nodes_dist <= dist[nodes]) & ~final[nodes]]
+        owner[nodes] = np.arange(len(nodes))
+        nodes = nodes[owner[nodes] == np.arange(len(nodes))]  # one entry per node, no sort
         if not nodes.size:
             continue
         final[nodes] = True
@@ -360,6 +364,7 @@ def wavefront(grid: CellGrid, t: np.ndarray, goal_nodes: np.ndarray, moves, step
         ix, iy = cell % nx, cell // nx
         base = dist[nodes]
         t_here = t_flat[cell]
+        pushed, pushed_dist = [], []
         for m in range(from_heading.shape[0]):
             ku = from_heading[m, k]
             ux = ix - move_di[m, k]
@@ -377,8 +382,16 @@ def wavefront(grid: CellGrid, t: np.ndarray, goal_nodes: np.ndarray, moves, step
                 continue
             np.minimum.at(dist, u, nd)
             won = nd <= dist[u]
-            open_nodes = np.concatenate([open_nodes, u[won]])
-            open_dist = np.concatenate([open_dist, nd[won]])
+            pushed.append(u[won])
+            pushed_dist.append(nd[won])
+        if pushed:
+            u, nd = np.concatenate(pushed), np.concatenate(pushed_dist)
+            b = np.floor(nd / width).astype(np.int64)
+            order = np.argsort(b, kind="stable")
+            u, nd, b = u[order], nd[order], b[order]
+            cuts = np.flatnonzero(np.diff(b)) + 1
+            for lo, hi in zip(np.concatenate([[0], cuts]), np.concatenate([cuts, [len(b)]])):
+                buckets.setdefault(int(b[lo]), []).append((u[lo:hi], nd[lo:hi]))
     return dist.reshape(ny, nx, K)
 
 

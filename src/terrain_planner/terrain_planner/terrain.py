@@ -19,7 +19,7 @@ import shapely
 from shapely.geometry import Polygon
 
 from .errors import InvalidInput
-from .grids import CoarseMask, GridGeometry, Raster
+from .grids import CoarseMask, FlatCostMap, GridGeometry, Raster
 
 
 def make_polygon(points, what: str) -> Polygon:
@@ -143,7 +143,7 @@ class TerrainModel:
         """True when every point costs the same (no regions, no grid)."""
         return not self.regions and self.cost_grid is None
 
-    def flat_map(self, bounds, reach: float) -> "FlatCostMap":
+    def flat_map(self, bounds, reach: float) -> FlatCostMap:
         """Where the cost is one value everywhere within ``reach`` [m], and that value.
 
         No region boundary and no change between cost-grid cells lies within
@@ -231,34 +231,3 @@ class TerrainModel:
             best = np.maximum(best, self._grid.at(gx, gy) / self.min_cost)
         return np.where(best < 0, self.default_cost, best)
 
-
-@dataclass(frozen=True)
-class FlatCostMap:
-    """Answer of :meth:`TerrainModel.flat_map`: per coarse cell, the one cost within reach, or NaN.
-
-    Attributes
-    ----------
-    origin : tuple of float
-        Corner of cell (0, 0) [m].
-    cell : float
-        Cell edge [m].
-    nx, ny : int
-        Cells along x and y.
-    costs : array.array
-        Row-major normalised costs, NaN where the cost may vary within reach;
-        an ``array`` indexes fast from the search loop.
-    """
-
-    origin: tuple[float, float]
-    cell: float
-    nx: int
-    ny: int
-    costs: array
-
-    def cost(self, x: float, y: float) -> float:
-        """The cost all around a point, or NaN when it varies (or outside the grid)."""
-        col = math.floor((x - self.origin[0]) / self.cell)
-        row = math.floor((y - self.origin[1]) / self.cell)
-        if 0 <= col < self.nx and 0 <= row < self.ny:
-            return self.costs[row * self.nx + col]
-        return math.nan
