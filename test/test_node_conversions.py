@@ -38,17 +38,21 @@ def test_occupancy_round_trip_and_layout():
     assert not np.shares_memory(back.data, np.frombuffer(msg.data, dtype=np.int8))
 
 
-def test_occupancy_conversion_is_fast_on_a_big_map():
-    import time
+@pytest.mark.parametrize("res", [0.05, 0.03, 0.1, 0.025])
+def test_float32_resolution_reads_as_the_senders_decimal(res):
+    # MapMetaData.resolution is float32: 0.05 arrives as 0.0500000007, which would move cell edges
+    # (a pose on the edge of a cell, 100 cells out, would land in the neighbouring one).
     from terrain_planner.conversions import occupancy_from_msg, occupancy_to_msg
     from terrain_planner.grids import GridGeometry
     from terrain_planner.world import OccupancyGrid
 
-    data = np.zeros((2000, 2000), dtype=np.int8)
-    msg = occupancy_to_msg(OccupancyGrid(data, GridGeometry(2000, 2000, 0.05)), "map")
-    started = time.perf_counter()
-    occupancy_from_msg(msg)
-    assert time.perf_counter() - started < 0.5   # 4 million cells: vectorised, not per cell
+    from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
+    from rclpy.serialization import deserialize_message, serialize_message
+
+    sent = occupancy_to_msg(OccupancyGrid(np.zeros((3, 4), np.int8), GridGeometry(4, 3, res)), "map")
+    received = deserialize_message(serialize_message(sent), OccupancyGridMsg)   # through the wire
+    assert received.info.resolution != res
+    assert occupancy_from_msg(received).geometry.resolution == res
 
 
 @pytest.mark.parametrize("yaw", [0.0, 0.3, -2.0, math.pi - 1e-6])

@@ -168,6 +168,9 @@ def grid_geometry_from_info(info: MapMetaData, what: str, max_cells: int = DEFAU
     res = float(info.resolution)
     if not (math.isfinite(res) and res > 0):
         raise InvalidInput(f"{what}: resolution must be a finite number > 0 m/cell, got {res}")
+    # The field is float32: map_server's 0.05 arrives as 0.0500000007.  The shortest decimal that
+    # float32 holds is what the sender meant, and keeps cell edges where the map file puts them.
+    res = float(np.format_float_positional(np.float32(res), unique=True, trim="-"))
     o = info.origin.position
     if not all(math.isfinite(v) for v in (o.x, o.y, o.z)):
         raise InvalidInput(f"{what}: origin contains NaN or infinite values ({o.x}, {o.y}, {o.z})")
