@@ -116,3 +116,15 @@ def test_cli_plot_writes_a_png(tmp_path):
     done = run_cli("plan", "config/scenarios/exp2_large_area.yaml", "--plot", str(png))
     assert done.returncode == 0, done.stderr
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_cli_plans_a_named_query_and_refuses_an_unknown_one():
+    done = run_cli("plan", "config/scenarios/depot_speed.yaml", "--query", "across_the_staging_area", "--json")
+    assert done.returncode == 0, done.stderr
+    out = json.loads(done.stdout)
+    query = next(q for q in load_scenario(ROOT / "config/scenarios/depot_speed.yaml").queries
+                 if q.name == "across_the_staging_area")
+    assert out["states"][0]["x"] == pytest.approx(query.start[0])
+    assert out["states"][0]["y"] == pytest.approx(query.start[1])
+    bad = run_cli("plan", "config/scenarios/depot_speed.yaml", "--query", "nosuch")
+    assert bad.returncode == 2 and "no query 'nosuch'" in bad.stderr

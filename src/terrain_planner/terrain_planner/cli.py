@@ -62,6 +62,8 @@ def _apply_overrides(scenario: Scenario, args) -> Scenario:
 def cmd_plan(args) -> int:
     try:
         scenario = _apply_overrides(load_scenario(args.scenario), args)
+        if args.query:
+            scenario = scenario.query(args.query)
     except InvalidInput as exc:
         if args.json:
             print(json.dumps({"found": False, "status": exc.status, "message": str(exc)}))
@@ -82,7 +84,8 @@ def cmd_plan(args) -> int:
     elif result is None:
         print(f"{scenario.name}: {error.status}: {error}")
     else:
-        print(f"{scenario.name}: path found with {result.heuristic} heuristic at resolution {result.resolution}")
+        print(f"{scenario.name}{' / ' + args.query if args.query else ''}: path found with {result.heuristic} "
+              f"heuristic at resolution {result.resolution}")
         print(f"  length {result.length:.2f} m, travel time {result.travel_time:.2f} s, cost {result.cost:.2f}")
         print(f"  explored {result.explored_states} states, generated {result.generated_states}, "
               f"planning {result.planning_time * 1000:.1f} ms (heuristic {result.heuristic_time * 1000:.1f} ms, "
@@ -161,6 +164,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--max-resolution", type=int, help="highest resolution level i")
     plan.add_argument("--cost-model", choices=("integral", "paper_eq5"))
     plan.add_argument("--anytime", action="store_true", help="keep refining while time lasts")
+    plan.add_argument("--query", metavar="NAME", help="plan the scenario's query NAME instead of its main pair")
     plan.add_argument("--json", action="store_true", help="print one JSON object")
     plan.add_argument("--plot", metavar="OUT.png", help="draw the result")
     plan.set_defaults(func=cmd_plan)
