@@ -1,0 +1,494 @@
+"""``make soak``: the planner under load and over long runs.
+
+Two parts, each with pass/fail checks; a summary goes to stdout and to
+``soak/results/latest.json``, and the exit status is 1 if any check failed.
+
+plans
+    1,000 plans in a row in this process on random worlds (fixed seed): obstacle
+    and terrain polygons, occupancy grids with occupied and unknown cells, cost
+    grids with impassable cells, inflation, goal headings, every heuristic,
+    anytime, both cost models, time budgets from 5 ms to 0.5 s.  Every path is
+    checked with the independent validator; every failure must be a planner
+    error (no other exception); a plan may stop at most 50 ms past its time
+    budget; resident memory may grow by less than 10 % after the first 100.
+
+spam
+    The ``planner_node`` executable as its own process on a 150 x 150 m map on
+    which one plan takes about a second and a half, and 100 goals a second for
+    10 s.  Checks: the node answers ``get_parameters`` within 1 s throughout;
+    every goal the node received gets exactly one ``planner_status`` and the
+    statuses keep up with the goals (no queue builds up); the last goal is
+    planned (SUCCESS, and the plan ends at it and passes the validator); the
+    node's resident memory stays flat: idle after the spam (and the same
+    final-goal plan) within 10 % of idle before it, and the mean of the last
+    third of the samples taken during the spam within 10 % of the first
+    third's (single samples swing by one plan's arrays).
+
+Run ``python soak/run.py --help`` for options (shorter runs while developing).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+import traceback
+from pathlib import Path
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from terrain_planner.errors import PlannerError, PlanningTimeout
+from terrain_planner.grids import GridGeometry
+from terrain_planner.planner import Planner, PlannerSettings
+from terrain_planner.terrain import CostGrid, TerrainModel, TerrainRegion
+from terrain_planner.validation import validate_path
+from terrain_planner.world import OccupancyGrid, World
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "soak" / "results"
+HEURISTICS = ("manhattan", "dubins", "reeds_shepp", "chebyshev", "none")
+OVERRUN_LIMIT = 0.05          # [s] past the time budget
+RSS_GROWTH_LIMIT = 0.10       # relative
+RESPONSE_LIMIT = 1.0          # [s] for a get_parameters answer during the spam
+
+
+def rss_kb(pid: int | str = "self") -> int:
+    """Resident set size of a process [kB], from /proc/<pid>/status."""
+    with open(f"/proc/{pid}/status") as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1])
+    raise RuntimeError(f"no VmRSS in /proc/{pid}/status")
+
+
+def _rect(x0, y0, x1, y1) -> Polygon:
+    return Polygon([(x0, y0), (x1, y0), (x1, y1), (x0, y1)])
+
+
+# --------------------------------------------------------------------------- part 1: plans
+
+
+def random_case(rng: np.random.Generator) -> dict:
+    """One random world, start, goal and settings (12 x 10 m)."""
+    W, H = 12.0, 10.0
+    start = (float(rng.uniform(0.5, 4)), float(rng.uniform(0.5, 9.5)), float(rng.uniform(-np.pi, np.pi)))
+    goal = (float(rng.uniform(8, 11.5)), float(rng.uniform(0.5, 9.5)), float(rng.uniform(-np.pi, np.pi)))
+    clear = [shapely.Point(p[:2]).buffer(0.4) for p in (start, goal)]
+
+    def rects(n, lo, hi):
+        out = []
+        for _ in range(n):
+            x, y = rng.uniform(0, W), rng.uniform(0, H)
+            w, h = rng.uniform(lo, hi, 2)
+            out.append((x, y, min(x + w, W), min(y + h, H)))
+        return out
+
+    obstacles = [p for p in (_rect(*r) for r in rects(rng.integers(0, 6), 0.2, 2.5))
+                 if not any(p.intersects(c) for c in clear)]
+    regions = [TerrainRegion(_rect(*r), float(rng.uniform(1.1, 6.0)), "r") for r in rects(rng.integers(0, 5), 0.5, 4)]
+    occupancy = cost_grid = None
+    kind = rng.choice(["polygons", "occupancy", "costgrid", "both"])
+    if kind in ("occupancy", "both"):
+        res = float(rng.choice([0.05, 0.1, 0.2]))
+        g = GridGeometry(int(round(W / res)), int(round(H / res)), res)
+        data = np.zeros((g.height, g.width), dtype=np.int8)
+        for value in (100, -1, 80, 30):
+            for x0, y0, x1, y1 in rects(rng.integers(0, 4), 0.1, 1.5):
+                data[int(y0 / res):int(np.ceil(y1 / res)), int(x0 / res):int(np.ceil(x1 / res))] = value
+        for x, y, _ in (start, goal):
+            r = int(np.ceil(0.4 / res))
+            c, w = int(x / res), int(y / res)
+            data[max(0, w - r):w + r + 1, max(0, c - r):c + r + 1] = 0
+        occupancy = OccupancyGrid(data, g)
+    if kind in ("costgrid", "both"):
+        g = GridGeometry(12, 10, 1.0)
+        costs = rng.choice([1.0] * 6 + [1.5, 3.0, np.inf], size=(10, 12))
+        for x, y, _ in (start, goal):
+            costs[int(y), int(x)] = 1.0
+        cost_grid = CostGrid(costs, g)
+    allow_unknown = bool(rng.random() < 0.6)
+    inflation = float(rng.choice([0.0, 0.0, 0.1, 0.25]))
+    world = World((0, 0, W, H), obstacles, occupancy, allow_unknown=allow_unknown,
+                  terrain=TerrainModel(regions, cost_grid, float(rng.choice([1.0, 2.0]))),
+                  inflation_radius=inflation)
+    budget = float(rng.choice([0.005, 0.02, 0.08, 0.5, 0.5, 0.5]))
+    settings = PlannerSettings(
+        heuristic=str(rng.choice(HEURISTICS)), max_resolution=int(rng.integers(1, 5)),
+        max_planning_time=budget, goal_heading=bool(rng.random() < 0.2),
+        goal_tolerance=float(rng.choice([0.0, 0.0, 0.3])), anytime=bool(rng.random() < 0.15),
+        cost_model=str(rng.choice(["integral", "integral", "integral", "paper_eq5"])))
+    return dict(world=world, start=start, goal=goal, settings=settings, allow_unknown=allow_unknown,
+                kind=str(kind))
+
+
+def run_plans(n: int, seed: int, log) -> dict:
+    """Part 1: n plans in a row on random worlds, each path validated."""
+    rng = np.random.default_rng(seed)
+    outcomes: dict[str, int] = {}
+    failures: list[dict] = []
+    worst = {"overrun_s": -math.inf}
+    rss = [(0, rss_kb())]
+    planner = None
+    started = time.monotonic()
+    for i in range(n):
+        case = random_case(rng)
+        s = case["settings"]
+        # Reuse a planner while the settings stay (heuristic cache), as the node does.
+        if planner is None or planner.settings != s or rng.random() < 0.5:
+            planner = Planner(s)
+        t0 = time.monotonic()
+        try:
+            result = planner.plan(case["world"], case["start"], case["goal"])
+            error = None
+        except PlannerError as exc:
+            result, error = None, exc
+        except Exception as exc:  # a bug: anything but a PlannerError
+            result, error = None, exc
+            frame = traceback.extract_tb(exc.__traceback__)[-1]
+            failures.append({"case": i, "what": "unexpected exception",
+                             "detail": f"{type(exc).__name__}: {exc} (at {Path(frame.filename).name}:{frame.lineno} "
+                                       f"in {frame.name}; {case['settings']})",
+                             "traceback": "".join(traceback.format_exception(exc))[-1500:]})
+        elapsed = time.monotonic() - t0
+        overrun = elapsed - s.max_planning_time
+        if overrun > worst["overrun_s"]:
+            worst = {"overrun_s": overrun, "case": i, "budget_s": s.max_planning_time, "elapsed_s": elapsed,
+                     "outcome": type(error).__name__ if error else "path"}
+        if overrun > OVERRUN_LIMIT:
+            failures.append({"case": i, "what": "time budget overrun",
+                             "detail": f"{elapsed:.3f} s for a {s.max_planning_time} s budget"})
+        name = "path" if result is not None else type(error).__name__
+        outcomes[name] = outcomes.get(name, 0) + 1
+        if result is not None:
+            half = s.goal_tolerance if s.goal_tolerance > 0 else result.step / 2
+            problems = validate_path(
+                result.path, case["start"], case["goal"], half, s.vehicle.min_turning_radius, case["world"],
+                allow_unknown=case["allow_unknown"],
+                goal_heading=case["goal"][2] if s.goal_heading else None,
+                goal_heading_tolerance=s.goal_heading_tolerance)
+            if problems:
+                failures.append({"case": i, "what": "invalid path",
+                                 "detail": "; ".join(f"{v.kind}@{v.index}: {v.detail}" for v in problems[:5])})
+        if i + 1 == min(100, n) or (i + 1) % 50 == 0 or i == n - 1:
+            rss.append((i + 1, rss_kb()))
+        if (i + 1) % 100 == 0:
+            log(f"  plans: {i + 1}/{n}, {len(failures)} failures, {time.monotonic() - started:.0f} s, "
+                f"RSS {rss[-1][1] / 1024:.1f} MB")
+    after_100 = next(kb for k, kb in rss if k == min(100, n))
+    end = rss[-1][1]
+    growth = (end - after_100) / after_100
+    checks = {"no invalid path or unexpected exception": not any(f["what"] != "time budget overrun"
+                                                                 for f in failures),
+              f"overrun <= {OVERRUN_LIMIT * 1000:.0f} ms": worst["overrun_s"] <= OVERRUN_LIMIT,
+              f"RSS growth after plan 100 < {RSS_GROWTH_LIMIT:.0%}": growth < RSS_GROWTH_LIMIT}
+    return {"cases": n, "seed": seed, "outcomes": outcomes, "failures": failures, "failures_count": len(failures),
+            "worst_overrun": worst, "rss_start_kb": rss[0][1],
+            "rss_after_100_kb": after_100, "rss_end_kb": end, "rss_growth_after_100": growth,
+            "rss_samples_kb": rss, "seconds": time.monotonic() - started, "checks": checks}
+
+
+# --------------------------------------------------------------------------- part 2: goal spam
+
+
+def spam_map(seed: int = 5, size: float = 150.0, res: float = 0.1, blocks: int = 600):
+    """(occupancy (n, n) int8, GridGeometry): scattered blocks and a wall with one gap [m]."""
+    rng = np.random.default_rng(seed)
+    n = int(round(size / res))
+    occ = np.zeros((n, n), dtype=np.int8)
+    for _ in range(blocks):
+        cx, cy = rng.integers(0, n, 2)
+        w, h = rng.integers(5, 40, 2)
+        occ[cy:cy + h, cx:cx + w] = 100
+    m = n // 2
+    occ[0:int(n * 0.8), m:m + 5] = 100
+    occ[int(n * 0.85):, m:m + 5] = 100
+    occ[0:50, 0:50] = 0
+    occ[-50:, -50:] = 0
+    return occ, GridGeometry(n, n, res)
+
+
+def free_goals(occ, geometry, count, rng, margin=0.6):
+    """``count`` (x, y) [m] whose square of half-width ``margin`` is free."""
+    r = int(np.ceil(margin / geometry.resolution))
+    size = geometry.width * geometry.resolution
+    out = []
+    while len(out) < count:
+        x, y = rng.uniform(3.0, size - 3.0, 2)
+        c, w = int(x / geometry.resolution), int(y / geometry.resolution)
+        if not occ[w - r:w + r + 1, c - r:c + r + 1].any():
+            out.append((float(x), float(y)))
+    return out
+
+
+def _planner_exe() -> str:
+    from ament_index_python.packages import get_package_prefix
+
+    path = Path(get_package_prefix("terrain_planner")) / "lib" / "terrain_planner" / "planner_node"
+    if not os.access(path, os.X_OK):
+        raise SystemExit(f"soak: {path} is not installed; run `make setup`")
+    return str(path)
+
+
+def run_spam(seconds: float, rate: float, log, log_dir: Path) -> dict:
+    """Part 2: goal spam against the planner_node process."""
+    import rclpy
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg, Path as PathMsg
+    from rcl_interfaces.srv import GetParameters
+    from rclpy.context import Context
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from terrain_planner.conversions import occupancy_to_msg, pose_stamped
+    from terrain_planner_msgs.msg import PlannerStatus
+
+    occ, geometry = spam_map()
+    size = geometry.width * geometry.resolution
+    start = (2.0, 2.0, 0.0)
+    final_goal = (size - 3.0, size - 3.0)
+    rng = np.random.default_rng(11)
+    n_goals = int(round(seconds * rate))
+    goals = free_goals(occ, geometry, n_goals - 1, rng) + [final_goal]
+    ns = f"/soak_{os.getpid()}"
+    log_dir.mkdir(parents=True, exist_ok=True)
+    node_log = log_dir / "planner_node.log"
+    with open(node_log, "w") as f:
+        proc = subprocess.Popen(
+            [_planner_exe(), "--ros-args", "--params-file", str(ROOT / "config" / "txt1.yaml"),
+             "-p", "max_planning_time:=60.0", "-r", f"__ns:={ns}"],
+            stdout=f, stderr=subprocess.STDOUT, env=dict(os.environ, RCUTILS_LOGGING_BUFFERED_STREAM="0"))
+    ctx = Context()
+    rclpy.init(context=ctx)
+    executor = SingleThreadedExecutor(context=ctx)
+    node = rclpy.create_node("soak_client", context=ctx, namespace=ns)
+    executor.add_node(node)
+    statuses: list[tuple[float, PlannerStatus]] = []
+    plans: list = []
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    map_pub = node.create_publisher(OccupancyGridMsg, "map", latched)
+    start_pub = node.create_publisher(PoseStamped, "start_pose", 10)
+    goal_pub = node.create_publisher(PoseStamped, "goal_pose", 10)
+    node.create_subscription(PlannerStatus, "planner_status", lambda m: statuses.append((time.monotonic(), m)), 1000)
+    node.create_subscription(PathMsg, "plan", plans.append, latched)
+    params = node.create_client(GetParameters, f"{ns}/terrain_planner/get_parameters")
+
+    def spin_until(pred, timeout):
+        deadline = time.monotonic() + timeout
+        while not pred() and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.01)
+        return pred()
+
+    checks: dict[str, bool] = {}
+    out: dict = {"map": f"{geometry.width} x {geometry.height} cells of {geometry.resolution} m "
+                        f"({size:.0f} x {size:.0f} m)", "goals_sent": n_goals, "rate_hz": rate,
+                 "seconds": seconds, "node_log": str(node_log)}
+    try:
+        if not spin_until(lambda: params.service_is_ready() and goal_pub.get_subscription_count() > 0
+                          and start_pub.get_subscription_count() > 0, 30.0):
+            raise RuntimeError("planner_node did not come up within 30 s")
+        map_pub.publish(occupancy_to_msg(OccupancyGrid(occ, geometry), "map"))
+        time.sleep(0.2)
+        start_pub.publish(pose_stamped(*start, "map"))
+        spin_until(lambda: False, 0.5)
+        # Warm-up: one full plan to the final goal, timed (it must take a second or more to matter).
+        t0 = time.monotonic()
+        goal_pub.publish(pose_stamped(*final_goal, 0.0, "map"))
+        ok = spin_until(lambda: statuses, 120.0)
+        if not ok or statuses[0][1].code != PlannerStatus.SUCCESS:
+            raise RuntimeError(f"warm-up plan failed: {[(s.code, s.message) for _, s in statuses]}")
+        out["single_plan_s"] = statuses[0][1].planning_time
+        out["single_plan_wall_s"] = time.monotonic() - t0
+        checks["one plan takes >= 1 s on this map"] = out["single_plan_s"] >= 1.0
+        rss_start = rss_kb(proc.pid)
+        n_before = len(statuses)
+        goals_before = node_log.read_text().count("goal_pose: goal (")   # the warm-up's
+        rss_samples, latencies, backlog = [], [], []
+        pending_param = None
+        t_start = time.monotonic()
+        for k, goal in enumerate(goals):
+            target = t_start + k / rate
+            while True:
+                now = time.monotonic()
+                if now >= target:
+                    break
+                executor.spin_once(timeout_sec=min(0.005, target - now))
+            goal_pub.publish(pose_stamped(goal[0], goal[1], 0.0, "map"))
+            if k % int(rate / 2) == 0:               # twice a second
+                rss_samples.append((round(time.monotonic() - t_start, 2), rss_kb(proc.pid)))
+                backlog.append(k + 1 - (len(statuses) - n_before))
+                if pending_param is not None:        # the previous question is still unanswered
+                    latencies.append(time.monotonic() - pending_param[1])
+                pending_param = (params.call_async(GetParameters.Request(names=["heuristic"])), time.monotonic())
+            if pending_param is not None and pending_param[0].done():
+                latencies.append(time.monotonic() - pending_param[1])
+                pending_param = None
+        spam_end = time.monotonic()
+        if pending_param is not None:
+            spin_until(lambda: pending_param[0].done(), RESPONSE_LIMIT * 5)
+            latencies.append(time.monotonic() - pending_param[1])
+        rss_end = rss_kb(proc.pid)
+        # The last goal: its SUCCESS, then a quiet second so that a late extra status would show.
+        done = spin_until(lambda: any(s.code == PlannerStatus.SUCCESS for _, s in statuses[n_before:]), 120.0)
+        spin_until(lambda: False, 1.0)
+        rss_idle_after = rss_kb(proc.pid)     # idle again, after the same final-goal plan as the warm-up
+        final_wait = (statuses[-1][0] - spam_end) if statuses else math.nan
+        received = node_log.read_text().count("goal_pose: goal (") - goals_before
+        spam_statuses = [s for _, s in statuses[n_before:]]
+        codes: dict[str, int] = {}
+        for s in spam_statuses:
+            name = next(n for n in ("SUCCESS", "NO_PATH", "START_IN_COLLISION", "GOAL_IN_COLLISION",
+                                    "START_OUTSIDE_MAP", "GOAL_OUTSIDE_MAP", "INVALID_INPUT", "TIMEOUT",
+                                    "NO_MAP", "CANCELED") if getattr(PlannerStatus, n) == s.code)
+            codes[name] = codes.get(name, 0) + 1
+        last = spam_statuses[-1] if spam_statuses else None
+        end_ok = validated = False
+        if last is not None and last.code == PlannerStatus.SUCCESS:
+            plan = next((p for p in reversed(plans) if p.header.stamp == last.header.stamp), None)
+            if plan is not None and plan.poses:
+                end = plan.poses[-1].pose.position
+                end_ok = max(abs(end.x - final_goal[0]), abs(end.y - final_goal[1])) <= 0.45
+                xy = np.array([(p.pose.position.x, p.pose.position.y, 2 * math.atan2(p.pose.orientation.z,
+                                                                                     p.pose.orientation.w))
+                               for p in plan.poses])
+                world = World(None, (), OccupancyGrid(occ, geometry))
+                violations = validate_path(xy, start, final_goal, 0.45, 0.5716, world)
+                validated = not violations
+                out["final_plan_violations"] = [f"{v.kind}@{v.index}" for v in violations[:5]]
+        # RSS swings by a plan's arrays while the spam runs; compare the means of its first and last thirds.
+        third = max(1, len(rss_samples) // 3)
+        trend = float(np.mean([kb for _, kb in rss_samples[-third:]]) / np.mean([kb for _, kb in rss_samples[:third]])) - 1
+        out.update({
+            "goals_received_by_node": received, "statuses": len(spam_statuses), "status_codes": codes,
+            "last_status": {"code": last.code, "message": last.message, "planning_time_s": last.planning_time,
+                            "path_length_m": last.path_length} if last else None,
+            "final_plan_after_spam_s": final_wait,
+            "param_latency_max_s": max(latencies) if latencies else None,
+            "param_latency_mean_s": float(np.mean(latencies)) if latencies else None,
+            "param_requests": len(latencies), "backlog_max": max(backlog) if backlog else None,
+            "rss_start_kb": rss_start, "rss_end_kb": rss_end, "rss_peak_kb": max(kb for _, kb in rss_samples),
+            "rss_idle_after_kb": rss_idle_after, "rss_growth": (rss_idle_after - rss_start) / rss_start,
+            "rss_trend": trend, "rss_samples_kb": rss_samples,
+            "spam_wall_s": spam_end - t_start})
+        checks["node answers get_parameters within 1 s"] = bool(latencies) and max(latencies) <= RESPONSE_LIMIT \
+            and len(latencies) >= int(seconds * 2) - 1
+        checks["every received goal gets exactly one status"] = received == n_goals and len(spam_statuses) == received
+        checks["statuses keep up (backlog <= 2 s of goals)"] = bool(backlog) and max(backlog) <= 2 * rate
+        checks["the last goal is planned (SUCCESS)"] = bool(done) and last is not None \
+            and last.code == PlannerStatus.SUCCESS
+        checks["every earlier goal is CANCELED"] = codes.get("CANCELED", 0) == len(spam_statuses) - 1
+        checks["the plan ends at the last goal and is valid"] = end_ok and validated
+        checks[f"node RSS idle after the spam within {RSS_GROWTH_LIMIT:.0%} of idle before"] = \
+            out["rss_growth"] < RSS_GROWTH_LIMIT
+        checks[f"node RSS during the spam: last third within {RSS_GROWTH_LIMIT:.0%} of the first"] = \
+            trend < RSS_GROWTH_LIMIT
+    except Exception as exc:
+        checks["spam ran to the end"] = False
+        out["error"] = "".join(traceback.format_exception(exc))[-1500:]
+    finally:
+        executor.remove_node(node)
+        node.destroy_node()
+        executor.shutdown()
+        ctx.try_shutdown()
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+        try:
+            out["node_exit_code"] = proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            out["node_exit_code"] = proc.wait()
+        checks["node exits cleanly on SIGINT"] = out["node_exit_code"] == 0
+        log_text = node_log.read_text() if node_log.exists() else ""
+        checks["no traceback in the node log"] = "Traceback" not in log_text
+    out["checks"] = checks
+    return out
+
+
+# --------------------------------------------------------------------------- main
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--plans", type=int, default=1000, help="plans in part 1 (default 1000)")
+    parser.add_argument("--seed", type=int, default=2026, help="seed of the random worlds")
+    parser.add_argument("--spam-seconds", type=float, default=10.0, help="length of the goal spam [s]")
+    parser.add_argument("--rate", type=float, default=100.0, help="goals per second")
+    parser.add_argument("--only", choices=("plans", "spam"), help="run one part only")
+    parser.add_argument("--out", type=Path, default=RESULTS / "latest.json", help="summary JSON")
+    args = parser.parse_args(argv)
+
+    def log(text):
+        print(text, flush=True)
+
+    summary = {"meta": {"python": sys.version.split()[0], "cpus": os.cpu_count(),
+                        "ros_domain_id": os.environ.get("ROS_DOMAIN_ID"),
+                        "commit": _commit()}}
+    started = time.monotonic()
+    if args.only in (None, "plans"):
+        log(f"soak plans: {args.plans} random worlds, seed {args.seed}")
+        summary["plans"] = run_plans(args.plans, args.seed, log)
+    if args.only in (None, "spam"):
+        log(f"soak spam: {args.rate:.0f} goals/s for {args.spam_seconds:.0f} s at planner_node")
+        summary["spam"] = run_spam(args.spam_seconds, args.rate, log, args.out.parent)
+    summary["seconds"] = time.monotonic() - started
+    failed = [f"{part}: {name}" for part in ("plans", "spam") if part in summary
+              for name, ok in summary[part]["checks"].items() if not ok]
+    summary["failed_checks"] = failed
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(summary, indent=1, default=float))
+    print_summary(summary, args.out)
+    return 1 if failed else 0
+
+
+def _commit() -> str:
+    try:
+        return subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True, timeout=5).stdout.strip()
+    except Exception:
+        return ""
+
+
+def print_summary(summary: dict, out: Path) -> None:
+    print("\n=== soak summary ===")
+    if "plans" in summary:
+        p = summary["plans"]
+        w = p["worst_overrun"]
+        print(f"plans: {p['cases']} cases, {p['failures_count']} failures, outcomes {p['outcomes']}, "
+              f"{p['seconds']:.0f} s")
+        print(f"  worst overrun past the budget: {w['overrun_s'] * 1000:.1f} ms "
+              f"(case {w.get('case')}, budget {w.get('budget_s')} s, {w.get('outcome')})")
+        print(f"  RSS after plan 100: {p['rss_after_100_kb'] / 1024:.1f} MB, at the end: "
+              f"{p['rss_end_kb'] / 1024:.1f} MB ({p['rss_growth_after_100']:+.1%})")
+        for f in p["failures"][:10]:
+            print(f"  FAIL case {f['case']}: {f['what']}: {f['detail'][:300]}")
+    if "spam" in summary:
+        s = summary["spam"]
+        if "error" in s:
+            print(f"spam: ERROR {s['error']}")
+        if "statuses" in s:
+            print(f"spam: {s['goals_sent']} goals at {s['rate_hz']:.0f}/s on {s['map']} "
+                  f"(one plan {s['single_plan_s']:.2f} s); node received {s['goals_received_by_node']}, "
+                  f"sent {s['statuses']} statuses {s['status_codes']}")
+            last = s["last_status"] or {}
+            print(f"  last goal: code {last.get('code')} after {s['final_plan_after_spam_s']:.2f} s past the spam "
+                  f"(planning {last.get('planning_time_s', 0):.2f} s, {last.get('path_length_m', 0):.1f} m)")
+            print(f"  get_parameters: {s['param_requests']} answers, max {s['param_latency_max_s'] * 1000:.0f} ms, "
+                  f"mean {s['param_latency_mean_s'] * 1000:.0f} ms; status backlog max {s['backlog_max']}")
+            print(f"  node RSS: {s['rss_start_kb'] / 1024:.1f} MB idle before the spam, "
+                  f"{s['rss_end_kb'] / 1024:.1f} MB as it ended, {s['rss_idle_after_kb'] / 1024:.1f} MB idle after "
+                  f"({s['rss_growth']:+.1%}); peak {s['rss_peak_kb'] / 1024:.1f} MB, "
+                  f"last third vs first third of the spam {s['rss_trend']:+.1%}")
+    for part in ("plans", "spam"):
+        for name, ok in summary.get(part, {}).get("checks", {}).items():
+            print(f"  [{'ok' if ok else 'FAIL'}] {part}: {name}")
+    print(f"{'FAILED' if summary['failed_checks'] else 'PASSED'} in {summary['seconds']:.0f} s; summary in "
+          f"{out.relative_to(ROOT) if out.is_relative_to(ROOT) else out}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
