@@ -88,3 +88,15 @@ def test_flat_map_knows_the_cost_inside_and_outside_regions(cost):
     assert flat.cost(3.0, 3.0) == terrain.default_cost
     assert flat.cost(11.0, 11.0) == pytest.approx(cost / min(cost, 1.0))   # well inside the region
     assert np.isnan(flat.cost(8.2, 11.0)) and np.isnan(flat.cost(7.5, 11.0))  # near its edge
+
+
+@seed(20261214)
+@settings(max_examples=20, deadline=None, derandomize=True, suppress_health_check=list(HealthCheck))
+@given(worlds())
+def test_cost_near_equals_cost_at(case):
+    world, level = case
+    reach = Lattice(VehicleParams(), level).step
+    rng = np.random.default_rng(level)
+    for x, y in rng.uniform(0, 12, (200, 2)):
+        px, py = x + rng.uniform(-reach, reach, 30), y + rng.uniform(-reach, reach, 30)
+        assert np.array_equal(world.terrain.cost_near(px, py, x, y, reach), world.terrain.cost_at(px, py))

@@ -132,29 +132,33 @@ def test_expansion_budget_raises():
 
 
 def big_world():
+    """60 x 60 m where the goal (59, 1) is walled in: every level searches everything, so budgets
+    and cancels always find the planner still running, however fast it gets."""
     rng = np.random.default_rng(3)
     return world_with(bounds=(0, 0, 60, 60),
                       regions=[region(float(rng.uniform(1.5, 4)), *xy, *(xy + 4)) for xy in rng.uniform(0, 55, (20, 2))],
-                      obstacles=[box(30, 0, 31, 58)])
+                      obstacles=[box(30, 0, 31, 58), box(57, 0, 58, 3.5), box(57, 3, 60, 3.5)])
 
 
 @pytest.mark.parametrize("budget", [0.05, 0.3])
 def test_time_budget_raises_within_bounds(budget):
     settings = PlannerSettings(max_planning_time=budget, max_resolution=6, heuristic="none")
+    world = big_world()  # building the world is not part of the plan's budget
     started = time.monotonic()
     with pytest.raises(PlanningTimeout, match="time budget"):
-        Planner(settings).plan(big_world(), (1, 1, 0), (59, 1))
+        Planner(settings).plan(world, (1, 1, 0), (59, 1))
     assert time.monotonic() - started <= budget + 0.05
 
 
 def test_cancel_from_another_thread_stops_quickly():
     cancel = threading.Event()
+    world = big_world()
     timer = threading.Timer(0.1, cancel.set)
     timer.start()
     started = time.monotonic()
     with pytest.raises(PlanningCanceled):
         Planner(PlannerSettings(max_planning_time=30, max_resolution=6, heuristic="none")).plan(
-            big_world(), (1, 1, 0), (59, 1), cancel=cancel)
+            world, (1, 1, 0), (59, 1), cancel=cancel)
     assert time.monotonic() - started < 0.1 + 0.05
 
 

@@ -18,7 +18,7 @@ literal reading (``cost_model="paper_eq5"``) ranks by plain length + t(q) h(q),
 t taken at the state being ranked; it is offered to compare with the paper's
 tables, and the path's cost is still reported as the integral of t.
 
-Costs are kept as integers (micrometres) so that equal-cost paths tie exactly
+Costs are kept as integers (micrometres, rounded up) so that equal-cost paths tie exactly
 and the order of exploration is reproducible.  Ties in f go to the deeper
 state (larger g), which makes the search run straight down an exact heuristic.
 """
@@ -165,14 +165,16 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     h_of = memoryview(h_flat)
     terrain = world.terrain
     literal = cost_model == "paper_eq5"
-    step_int = int(round(step * COST_SCALE))
-    default_edges = (int(round(step * terrain.default_cost * COST_SCALE)),) * 3
+    # Edge costs round up, so a path's integer cost is never below its length.
+    step_int = math.ceil(step * COST_SCALE)
+    default_edges = (math.ceil(step * terrain.default_cost * COST_SCALE),) * 3
     # States with no obstacle, or one terrain cost, within one action's reach skip the exact tests.
     clear = world.clear_map(step)
     flat = None if terrain.is_uniform else terrain.flat_map(world.bounds, step)
     budget.check()
 
-    xs, ys, ms, parents, acts, costs = [start[0]], [start[1]], [0], [-1], [0], [0]
+    # Every generated state as (x [m], y [m], heading index, parent id, action, integer cost).
+    states = [(start[0], start[1], 0, -1, 0, 0)]
     # Best rank (integer cost, or length for paper_eq5) that reached each cell.
     best_array = np.full(grid.size, _INF, dtype=np.int64)
     best = memoryview(best_array)
@@ -187,24 +189,34 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     explored = 0
     hw = goal.half_width
     gx, gy = goal.x, goal.y
+    any_heading = goal.heading is None
     all_free = (True, True, True)
     push, pop = heapq.heappush, heapq.heappop
+    # ClearMap.is_clear, inlined: this runs for every expanded state.
+    c_x0, c_y0, c_cell, c_nx, c_ny, c_flags = clear.origin[0], clear.origin[1], clear.cell, clear.nx, clear.ny, \
+        clear.flags
     while open_list:
         f, neg_rank, sid = pop(open_list)
-        x, y, m = xs[sid], ys[sid], ms[sid]
-        ix = min(max(int((x - x0) // dx), 0), nx - 1)
-        iy = min(max(int((y - y0) // dx), 0), ny - 1)
+        x, y, m, _, _, g_here = states[sid]
+        # States lie inside the bounds, so only the far edge (x = xmax) needs clamping.
+        ix = int((x - x0) // dx)
+        iy = int((y - y0) // dx)
+        if ix >= nx:
+            ix = nx - 1
+        if iy >= ny:
+            iy = ny - 1
         if -neg_rank > best[(iy * nx + ix) * K + m]:
             continue  # a cheaper state reached this cell after this one was queued
         budget.check()
         explored += 1
         budget.expansions += 1
         if abs(x - gx) <= hw and abs(y - gy) <= hw and (
-                goal.heading is None or goal.contains(x, y, float(lattice.heading(m)))):
-            return _outcome(sid, xs, ys, ms, parents, acts, costs, lattice, explored,
-                            len(xs), time.perf_counter() - started)
+                any_heading or goal.contains(x, y, float(lattice.heading(m)))):
+            return _outcome(sid, states, lattice, explored, time.perf_counter() - started)
         pts = None
-        if clear.is_clear(x, y):
+        col = int((x - c_x0) // c_cell)
+        row = int((y - c_y0) // c_cell)
+        if 0 <= col < c_nx and 0 <= row < c_ny and c_flags[row * c_nx + col]:
             free = all_free
         else:
             pts = rel[m] + (x, y)  # (3, n + 1, 2)
@@ -215,14 +227,13 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
         if t_flat == terrain.default_cost:
             edges = default_edges
         elif t_flat == t_flat:  # not NaN: one cost all around
-            edges = (int(round(step * t_flat * COST_SCALE)),) * 3 if t_flat < math.inf else (None,) * 3
+            edges = (math.ceil(step * t_flat * COST_SCALE),) * 3 if t_flat < math.inf else (None,) * 3
         else:
             if pts is None:
                 pts = rel[m] + (x, y)
             mid = 0.5 * (pts[:, 1:] + pts[:, :-1])
-            edge = step * terrain.cost_at(mid[..., 0], mid[..., 1]).mean(axis=1)
-            edges = [int(round(v * COST_SCALE)) if math.isfinite(v) else None for v in edge.tolist()]
-        g_here = costs[sid]
+            edge = step * terrain.cost_near(mid[..., 0], mid[..., 1], x, y, step).mean(axis=1)
+            edges = [math.ceil(v * COST_SCALE) if math.isfinite(v) else None for v in edge.tolist()]
         rank_here = -neg_rank
         ends_m, next_here = ends[m], next_m[m]
         for a in range(3):
@@ -230,8 +241,12 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
                 continue
             ex = ends_m[a][0] + x
             ey = ends_m[a][1] + y
-            cx = min(max(int((ex - x0) // dx), 0), nx - 1)
-            cy = min(max(int((ey - y0) // dx), 0), ny - 1)
+            cx = int((ex - x0) // dx)
+            cy = int((ey - y0) // dx)
+            if cx >= nx:
+                cx = nx - 1
+            if cy >= ny:
+                cy = ny - 1
             mk = next_here[a]
             cell = cy * nx + cx
             g = g_here + edges[a]
@@ -247,16 +262,11 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
                 f_next = rank + _scaled(t_here, h_next)
             else:
                 f_next = g + h_next
-            xs.append(ex)
-            ys.append(ey)
-            ms.append(mk)
-            parents.append(sid)
-            acts.append(ACTIONS[a])
-            costs.append(g)
+            states.append((ex, ey, mk, sid, ACTIONS[a], g))
             budget.generated += 1
             # Where the wavefront never arrived (h = inf) the state is still searched, after
             # every state it did reach and cheapest first, not deepest first.
-            push(open_list, (f_next if f_next < _INF else _INF + rank, -rank, len(xs) - 1))
+            push(open_list, (f_next if f_next < _INF else _INF + rank, -rank, len(states) - 1))
     raise NoPathFound(
         f"no path at resolution {lattice.level} after exploring {explored} states "
         f"(every reachable cell was searched)",
@@ -267,20 +277,18 @@ def _scaled(t: float, h: int) -> int:
     return _INF if h >= _INF else int(round(t * h))
 
 
-def _outcome(goal_id, xs, ys, ms, parents, acts, costs, lattice, explored, generated,
-             search_time) -> SearchOutcome:
+def _outcome(goal_id, states, lattice, explored, search_time) -> SearchOutcome:
     chain = []
     sid = goal_id
     while sid >= 0:
         chain.append(sid)
-        sid = parents[sid]
+        sid = states[sid][3]
     chain.reverse()
-    states = np.array([(xs[s], ys[s], float(lattice.heading(ms[s]))) for s in chain])
-    actions = np.array([acts[s] for s in chain[1:]], dtype=np.int64)
-    ids = np.arange(1, len(xs))
-    par = np.array(parents[1:], dtype=np.int64)
-    tree = np.column_stack([np.asarray(xs)[par], np.asarray(ys)[par],
-                            lattice.heading(np.asarray(ms)[par]), np.asarray(acts)[ids]]) \
-        if len(ids) else np.zeros((0, 4))
-    return SearchOutcome(states, actions, costs[goal_id] / COST_SCALE, explored, generated,
+    path = np.array([(states[s][0], states[s][1], float(lattice.heading(states[s][2]))) for s in chain])
+    actions = np.array([states[s][4] for s in chain[1:]], dtype=np.int64)
+    table = np.array(states, dtype=float).reshape(-1, 6)
+    par = table[1:, 3].astype(np.int64)
+    tree = np.column_stack([table[par, 0], table[par, 1], lattice.heading(table[par, 2].astype(np.int64)),
+                            table[1:, 4]]) if len(par) else np.zeros((0, 4))
+    return SearchOutcome(path, actions, states[goal_id][5] / COST_SCALE, explored, len(states),
                          tree, search_time)

@@ -197,6 +197,24 @@ class TerrainModel:
             best = np.maximum(best, self._grid.at(xs, ys) / self.min_cost)
         return np.where(best < 0, self.default_cost, best)
 
+    def cost_near(self, xs: np.ndarray, ys: np.ndarray, x: float, y: float, reach: float) -> np.ndarray:
+        """:meth:`cost_at` for points all within ``reach`` [m] of (x, y) [m], faster.
+
+        Only the few regions whose box comes within reach are tested, each
+        with one vectorised predicate: this is the search's per-state call.
+        """
+        xs = np.asarray(xs, dtype=float)
+        ys = np.asarray(ys, dtype=float)
+        best = np.full(xs.shape, -1.0)
+        if self._tree is not None:
+            near = self._tree.query(shapely.box(x - reach, y - reach, x + reach, y + reach))
+            for n in near.tolist():
+                inside = shapely.intersects_xy(self.regions[n].polygon, xs, ys)
+                best[inside] = np.maximum(best[inside], self._costs[n])
+        if self._grid is not None:
+            best = np.maximum(best, self._grid.at(xs, ys) / self.min_cost)
+        return np.where(best < 0, self.default_cost, best)
+
     def cost_on_grid(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
         """Normalised cost at the nodes of a regular grid.
 
