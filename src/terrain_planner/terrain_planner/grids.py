@@ -147,6 +147,14 @@ class CoarseMask:
         if self.origin[1] + self.ny * cell > ymax:
             self.marked[-1, :] = True
 
+    @classmethod
+    def for_reach(cls, bounds, reach: float, finest: float = 0.0, max_cells: int = 1_000_000) -> "CoarseMask":
+        """A mask with cells a quarter of ``reach`` [m], no finer than ``finest`` [m] (the
+        rasters it will mark) and no more than about ``max_cells`` of them."""
+        xmin, ymin, xmax, ymax = bounds
+        area = max((xmax - xmin) * (ymax - ymin), 0.0)
+        return cls(bounds, max(reach / 4, finest, math.sqrt(area / max_cells)))
+
     def _span(self, lo: np.ndarray, hi: np.ndarray, axis: int) -> tuple[np.ndarray, np.ndarray]:
         """Coarse index range [first, last] covering closed intervals [lo, hi] [m]."""
         n = self.nx if axis == 0 else self.ny
@@ -174,19 +182,42 @@ class CoarseMask:
         self.marked[int(r0):int(r1) + 1, int(c0):int(c1) + 1] = True
 
     def mark_geometry(self, geometry) -> None:
-        """Mark every coarse cell whose closed box intersects a shapely geometry."""
+        """Mark every coarse cell that a shapely geometry touches.
+
+        Lines mark the cells along them; polygons their boundary's cells and
+        the cells whose centre lies inside.  Work grows with the boundary's
+        length and each part's own box, not with the whole geometry's box.
+        """
         import shapely
 
         if geometry is None or geometry.is_empty:
             return
-        x0, y0, x1, y1 = geometry.bounds
-        c0, c1 = (int(v) for v in self._span(np.array(x0), np.array(x1), 0))
-        r0, r1 = (int(v) for v in self._span(np.array(y0), np.array(y1), 1))
-        cols, rows = np.meshgrid(np.arange(c0, c1 + 1), np.arange(r0, r1 + 1))
-        bx = self.origin[0] + cols * self.cell
-        by = self.origin[1] + rows * self.cell
-        boxes = shapely.box(bx, by, bx + self.cell, by + self.cell)
-        self.marked[rows, cols] |= shapely.intersects(geometry, boxes)
+        for part in shapely.get_parts(geometry):
+            if isinstance(part, shapely.Polygon):
+                for ring in [part.exterior, *part.interiors]:
+                    self._mark_line(ring)
+                x0, y0, x1, y1 = part.bounds
+                c0, c1 = (int(v) for v in self._span(np.array(x0), np.array(x1), 0))
+                r0, r1 = (int(v) for v in self._span(np.array(y0), np.array(y1), 1))
+                cols, rows = np.meshgrid(np.arange(c0, c1 + 1), np.arange(r0, r1 + 1))
+                cx = self.origin[0] + (cols + 0.5) * self.cell
+                cy = self.origin[1] + (rows + 0.5) * self.cell
+                self.marked[rows, cols] |= shapely.intersects_xy(part, cx, cy)
+            else:  # a line, ring or point
+                self._mark_line(part)
+
+    def _mark_line(self, line) -> None:
+        """Mark the cells a line passes through (and their neighbours, for corner cuts)."""
+        import shapely
+
+        if line.is_empty:
+            return
+        pts = shapely.get_coordinates(shapely.segmentize(line, self.cell / 2))
+        col = np.floor((pts[:, 0] - self.origin[0]) / self.cell).astype(np.int64)
+        row = np.floor((pts[:, 1] - self.origin[1]) / self.cell).astype(np.int64)
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                self.marked[np.clip(row + dr, 0, self.ny - 1), np.clip(col + dc, 0, self.nx - 1)] = True
 
     def mark_raster(self, values: np.ndarray, geometry: GridGeometry, outside: bool) -> None:
         """Mark coarse cells overlapping a true raster cell (``cell`` >= its resolution).

@@ -153,9 +153,9 @@ class TerrainModel:
         key = (tuple(bounds), round(float(reach), 9))
         if key not in self._flat_maps:
             res = self.cost_grid.geometry.resolution if self.cost_grid is not None else 0.0
-            mask = CoarseMask(bounds, max(reach / 4, res))
+            mask = CoarseMask.for_reach(bounds, reach, res)
             for region in self.regions:
-                mask.mark_geometry(region.polygon.boundary)
+                mask.mark_geometry(region.polygon.boundary)  # inside and outside are each one cost
             if self.cost_grid is not None:
                 c = np.asarray(self.cost_grid.costs, dtype=float)
                 edge = np.ones(c.shape, dtype=bool)  # the grid's rim borders the default cost
@@ -173,8 +173,9 @@ class TerrainModel:
             xs = clear.origin[0] + (np.arange(clear.nx) + 0.5) * clear.cell
             ys = clear.origin[1] + (np.arange(clear.ny) + 0.5) * clear.cell
             cost = np.where(flags, self.cost_on_grid(xs, ys).ravel(), np.nan)
-            self._flat_maps[key] = FlatCostMap(clear.origin, clear.cell, clear.nx, clear.ny,
-                                               array("d", cost.tolist()))
+            costs = array("d")
+            costs.frombytes(np.ascontiguousarray(cost, dtype=np.float64).tobytes())
+            self._flat_maps[key] = FlatCostMap(clear.origin, clear.cell, clear.nx, clear.ny, costs)
         return self._flat_maps[key]
 
     def cost_at(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
