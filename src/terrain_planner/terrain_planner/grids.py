@@ -153,7 +153,7 @@ class CoarseMask:
         rasters it will mark) and no more than about ``max_cells`` of them."""
         xmin, ymin, xmax, ymax = bounds
         area = max((xmax - xmin) * (ymax - ymin), 0.0)
-        return cls(bounds, max(reach / 4, finest, math.sqrt(area / max_cells)))
+        return cls(bounds, max(reach / 8, finest, math.sqrt(area / max_cells)))
 
     def _span(self, lo: np.ndarray, hi: np.ndarray, axis: int) -> tuple[np.ndarray, np.ndarray]:
         """Coarse index range [first, last] covering closed intervals [lo, hi] [m]."""
@@ -243,7 +243,7 @@ class CoarseMask:
         Beyond the bounds counts as marked, so a clear cell's reach also stays
         inside the world.
         """
-        r = math.ceil(reach / self.cell) + 1  # +1: a margin for rounding at cell edges
+        r = math.ceil(reach / self.cell)
         padded = np.pad(self.marked, r, constant_values=True)
         from scipy import ndimage
 
