@@ -165,21 +165,16 @@ class CoarseMask:
     def mark_boxes(self, x0, y0, x1, y1) -> None:
         """Mark every coarse cell overlapping the closed boxes [x0, x1] x [y0, y1] [m].
 
-        Boxes must be no larger than one coarse cell along each axis (raster
-        cells, with ``cell`` >= their resolution); larger ones go through
-        :meth:`mark_box`.
+        Boxes may be larger than a coarse cell (a 1 m cost grid under a 5 cm
+        mask): every cell of each box's span is marked, one offset at a time.
         """
         c0, c1 = self._span(np.asarray(x0, float), np.asarray(x1, float), 0)
         r0, r1 = self._span(np.asarray(y0, float), np.asarray(y1, float), 1)
-        for rows in (r0, r1):
-            for cols in (c0, c1):
-                self.marked[rows, cols] = True
-
-    def mark_box(self, x0: float, y0: float, x1: float, y1: float) -> None:
-        """Mark every coarse cell overlapping one closed box of any size [m]."""
-        c0, c1 = self._span(np.array(x0), np.array(x1), 0)
-        r0, r1 = self._span(np.array(y0), np.array(y1), 1)
-        self.marked[int(r0):int(r1) + 1, int(c0):int(c1) + 1] = True
+        if not c0.size:
+            return
+        for dr in range(int((r1 - r0).max()) + 1):
+            for dc in range(int((c1 - c0).max()) + 1):
+                self.marked[np.minimum(r0 + dr, r1), np.minimum(c0 + dc, c1)] = True
 
     def mark_geometry(self, geometry) -> None:
         """Mark every coarse cell that a shapely geometry touches.
@@ -220,7 +215,7 @@ class CoarseMask:
                 self.marked[np.clip(row + dr, 0, self.ny - 1), np.clip(col + dc, 0, self.nx - 1)] = True
 
     def mark_raster(self, values: np.ndarray, geometry: GridGeometry, outside: bool) -> None:
-        """Mark coarse cells overlapping a true raster cell (``cell`` >= its resolution).
+        """Mark coarse cells overlapping a true raster cell.
 
         With ``outside`` true, the world beyond the raster counts as marked too.
         """

@@ -274,7 +274,7 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
 
 
 def _scaled(t: float, h: int) -> int:
-    return _INF if h >= _INF else int(round(t * h))
+    return _INF if h >= _INF or not t < math.inf else int(round(t * h))
 
 
 def _outcome(goal_id, states, lattice, explored, search_time) -> SearchOutcome:
