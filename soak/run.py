@@ -11,10 +11,15 @@ plans
     checked with the independent validator; every failure must be a planner
     error (no other exception); a plan may stop at most 50 ms past its time
     budget; resident memory may grow by less than 10 % after the first 100.
+    This part runs in a child process with ``PYTHONMALLOC=malloc`` and RSS is
+    sampled after glibc's ``malloc_trim``: Python's small-object allocator
+    keeps a 256 kB arena while any object in it lives, so with it RSS creeps up
+    to a plateau (about +10 % here) although live memory does not grow
+    (``--allocator pymalloc`` measures that instead).
 
 spam
-    The ``planner_node`` executable as its own process on a 150 x 150 m map on
-    which one plan takes about a second and a half, and 100 goals a second for
+    The ``planner_node`` executable as its own process on a 200 x 200 m map on
+    which one plan takes about two seconds, and 100 goals a second for
     10 s.  Checks: the node answers ``get_parameters`` within 1 s throughout;
     every goal the node received gets exactly one ``planner_status`` and the
     statuses keep up with the goals (no queue builds up); the last goal is
@@ -30,6 +35,7 @@ Run ``python soak/run.py --help`` for options (shorter runs while developing).
 from __future__ import annotations
 
 import argparse
+import ctypes
 import json
 import math
 import os
@@ -57,6 +63,15 @@ HEURISTICS = ("manhattan", "dubins", "reeds_shepp", "chebyshev", "none")
 OVERRUN_LIMIT = 0.05          # [s] past the time budget
 RSS_GROWTH_LIMIT = 0.10       # relative
 RESPONSE_LIMIT = 1.0          # [s] for a get_parameters answer during the spam
+
+
+def trim_heap() -> None:
+    """Hand freed heap pages back to the OS (glibc ``malloc_trim``), so that RSS samples measure live
+    memory rather than how much the allocator keeps cached; a leak still shows.  No-op elsewhere."""
+    try:
+        ctypes.CDLL("libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):
+        pass
 
 
 def rss_kb(pid: int | str = "self") -> int:
@@ -134,7 +149,9 @@ def run_plans(n: int, seed: int, log) -> dict:
     outcomes: dict[str, int] = {}
     failures: list[dict] = []
     worst = {"overrun_s": -math.inf}
-    rss = [(0, rss_kb())]
+    trim_heap()
+    rss = [(0, rss_kb())]            # after malloc_trim (see trim_heap)
+    rss_raw = list(rss)              # before it
     planner = None
     started = time.monotonic()
     for i in range(n):
@@ -177,6 +194,8 @@ def run_plans(n: int, seed: int, log) -> dict:
                 failures.append({"case": i, "what": "invalid path",
                                  "detail": "; ".join(f"{v.kind}@{v.index}: {v.detail}" for v in problems[:5])})
         if i + 1 == min(100, n) or (i + 1) % 50 == 0 or i == n - 1:
+            rss_raw.append((i + 1, rss_kb()))
+            trim_heap()
             rss.append((i + 1, rss_kb()))
         if (i + 1) % 100 == 0:
             log(f"  plans: {i + 1}/{n}, {len(failures)} failures, {time.monotonic() - started:.0f} s, "
@@ -191,13 +210,16 @@ def run_plans(n: int, seed: int, log) -> dict:
     return {"cases": n, "seed": seed, "outcomes": outcomes, "failures": failures, "failures_count": len(failures),
             "worst_overrun": worst, "rss_start_kb": rss[0][1],
             "rss_after_100_kb": after_100, "rss_end_kb": end, "rss_growth_after_100": growth,
-            "rss_samples_kb": rss, "seconds": time.monotonic() - started, "checks": checks}
+            "rss_samples_kb": rss, "rss_untrimmed_samples_kb": rss_raw,
+            "rss_untrimmed_growth_after_100": (rss_raw[-1][1] - next(kb for k, kb in rss_raw if k == min(100, n)))
+            / next(kb for k, kb in rss_raw if k == min(100, n)),
+            "seconds": time.monotonic() - started, "checks": checks}
 
 
 # --------------------------------------------------------------------------- part 2: goal spam
 
 
-def spam_map(seed: int = 5, size: float = 150.0, res: float = 0.1, blocks: int = 600):
+def spam_map(seed: int = 5, size: float = 200.0, res: float = 0.1, blocks: int = 1100):
     """(occupancy (n, n) int8, GridGeometry): scattered blocks and a wall with one gap [m]."""
     rng = np.random.default_rng(seed)
     n = int(round(size / res))
@@ -420,6 +442,8 @@ def main(argv=None) -> int:
     parser.add_argument("--rate", type=float, default=100.0, help="goals per second")
     parser.add_argument("--only", choices=("plans", "spam"), help="run one part only")
     parser.add_argument("--out", type=Path, default=RESULTS / "latest.json", help="summary JSON")
+    parser.add_argument("--allocator", choices=("malloc", "pymalloc"), default="malloc",
+                        help="Python allocator of the plans part (default malloc, see the module docstring)")
     args = parser.parse_args(argv)
 
     def log(text):
@@ -431,7 +455,19 @@ def main(argv=None) -> int:
     started = time.monotonic()
     if args.only in (None, "plans"):
         log(f"soak plans: {args.plans} random worlds, seed {args.seed}")
-        summary["plans"] = run_plans(args.plans, args.seed, log)
+        want = "malloc" if args.allocator == "malloc" else ""
+        if os.environ.get("PYTHONMALLOC", "") == want:
+            summary["plans"] = run_plans(args.plans, args.seed, log)
+            summary["plans"]["allocator"] = args.allocator
+        else:  # a child process with the chosen allocator runs this part
+            child_out = args.out.parent / "plans_child.json"
+            env = {k: v for k, v in os.environ.items() if k != "PYTHONMALLOC"}
+            if want:
+                env["PYTHONMALLOC"] = want
+            subprocess.run([sys.executable, __file__, "--only", "plans", "--plans", str(args.plans),
+                            "--seed", str(args.seed), "--allocator", args.allocator, "--out", str(child_out)],
+                           env=env, check=False)
+            summary["plans"] = json.loads(child_out.read_text())["plans"]
     if args.only in (None, "spam"):
         log(f"soak spam: {args.rate:.0f} goals/s for {args.spam_seconds:.0f} s at planner_node")
         summary["spam"] = run_spam(args.spam_seconds, args.rate, log, args.out.parent)
@@ -463,7 +499,8 @@ def print_summary(summary: dict, out: Path) -> None:
         print(f"  worst overrun past the budget: {w['overrun_s'] * 1000:.1f} ms "
               f"(case {w.get('case')}, budget {w.get('budget_s')} s, {w.get('outcome')})")
         print(f"  RSS after plan 100: {p['rss_after_100_kb'] / 1024:.1f} MB, at the end: "
-              f"{p['rss_end_kb'] / 1024:.1f} MB ({p['rss_growth_after_100']:+.1%})")
+              f"{p['rss_end_kb'] / 1024:.1f} MB ({p['rss_growth_after_100']:+.1%}; before malloc_trim "
+              f"{p['rss_untrimmed_growth_after_100']:+.1%}); at the start {p['rss_start_kb'] / 1024:.1f} MB")
         for f in p["failures"][:10]:
             print(f"  FAIL case {f['case']}: {f['what']}: {f['detail'][:300]}")
     if "spam" in summary:
