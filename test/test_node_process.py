@@ -97,6 +97,13 @@ def test_scenario_publisher_feeds_planner_node_across_processes(ros_context, ros
         publisher = None
         try:
             assert _wait_for_text(planner_log, "ready:", 20.0), planner_log.read_text()
+            # planner_status is volatile: start the scenario only once this listener is matched with
+            # the planner's publishers, or a quick plan's status can go out before discovery ends.
+            matched = lambda: all(node.count_publishers(f"{ns}/{t}") > 0 for t in ("planner_status", "plan"))  # noqa: E731
+            deadline = time.monotonic() + 20.0
+            while not matched() and time.monotonic() < deadline:
+                ros_executor.spin_once(timeout_sec=0.05)
+            assert matched(), "the planner's publishers were not discovered"
             publisher = _start("scenario_publisher", str(scenario), "--ros-args", "-r", f"__ns:={ns}", log=slog)
             deadline = time.monotonic() + 30.0
             while time.monotonic() < deadline and not (
