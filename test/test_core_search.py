@@ -213,3 +213,13 @@ def test_warm_replan_reuses_the_heuristic():
     warm = planner.plan(world, (2.0, 2.0, 0.5), GOAL)
     assert cold.heuristic_time > 0 and warm.heuristic_time == 0.0
     assert_valid(warm, world, (2.0, 2.0, 0.5), GOAL, planner.settings)
+
+
+def test_terrain_cost_ratio_beyond_the_supported_range_is_refused():
+    from terrain_planner.terrain import MAX_COST_RATIO, TerrainModel
+
+    TerrainModel([region(MAX_COST_RATIO, 1, 1, 2, 2)])  # the limit itself is fine
+    with pytest.raises(InvalidInput, match="ratio"):
+        TerrainModel([region(10 * MAX_COST_RATIO, 1, 1, 2, 2)])
+    with pytest.raises(InvalidInput, match="impassable"):
+        TerrainModel([region(1e-3, 1, 1, 2, 2)], default_cost=1e4)

@@ -88,6 +88,10 @@ class CostGrid:
     geometry: GridGeometry
 
 
+#: Largest ratio between the dearest and the cheapest finite terrain cost.
+MAX_COST_RATIO = 1e6
+
+
 class TerrainModel:
     """Evaluates normalised terrain cost at world points.
 
@@ -131,6 +135,15 @@ class TerrainModel:
                 self.impassable = Raster(blocked, cost_grid.geometry, outside=False)
         #: Raw cost that normalises to 1 (the cheapest terrain present).
         self.min_cost = float(min(finite))
+        if cost_grid is not None and finite_cells.size:
+            finite.append(float(finite_cells.max()))
+        ratio = max(finite) / self.min_cost
+        if ratio > MAX_COST_RATIO:
+            # Beyond this the integer path costs and the heuristic's buckets stop making sense;
+            # ground that much dearer is, for a planner, ground not to drive on.
+            raise InvalidInput(
+                f"terrain costs span a ratio of {ratio:.3g} (from {self.min_cost:.3g} to {max(finite):.3g}); "
+                f"at most {MAX_COST_RATIO:.0e} is supported: mark such ground impassable (+inf) instead")
         self.default_cost = default_cost / self.min_cost
         self._costs = np.array([r.cost for r in self.regions]) / self.min_cost
         self._tree = shapely.STRtree([r.polygon for r in self.regions]) if self.regions else None
