@@ -150,6 +150,7 @@ class TerrainModel:
         for region in self.regions:
             shapely.prepare(region.polygon)
         self._flat_maps: dict[tuple, FlatCostMap] = {}
+        self._near: dict[tuple, list] = {}
 
     @property
     def is_uniform(self) -> bool:
@@ -217,16 +218,24 @@ class TerrainModel:
         Only the few regions whose box comes within reach are tested, each
         with one vectorised predicate: this is the search's per-state call.
         """
-        xs = np.asarray(xs, dtype=float)
-        ys = np.asarray(ys, dtype=float)
-        best = np.full(xs.shape, -1.0)
+        best = None
         if self._tree is not None:
-            near = self._tree.query(shapely.box(x - reach, y - reach, x + reach, y + reach))
-            for n in near.tolist():
-                inside = shapely.intersects_xy(self.regions[n].polygon, xs, ys)
-                best[inside] = np.maximum(best[inside], self._costs[n])
+            # The regions near a square of side `reach` serve every point in it: ask the tree once.
+            key = (reach, math.floor(x / reach), math.floor(y / reach))
+            near = self._near.get(key)
+            if near is None:
+                x0, y0 = key[1] * reach, key[2] * reach
+                near = self._near[key] = [(self.regions[n].polygon, float(self._costs[n])) for n in
+                                          self._tree.query(shapely.box(x0 - reach, y0 - reach, x0 + 2 * reach,
+                                                                       y0 + 2 * reach)).tolist()]
+            for polygon, cost in near:
+                here = np.where(shapely.intersects_xy(polygon, xs, ys), cost, -1.0)
+                best = here if best is None else np.maximum(best, here)
         if self._grid is not None:
-            best = np.maximum(best, self._grid.at(xs, ys) / self.min_cost)
+            on_grid = self._grid.at(xs, ys) / self.min_cost
+            best = on_grid if best is None else np.maximum(best, on_grid)
+        if best is None:
+            return np.full(np.shape(xs), self.default_cost)
         return np.where(best < 0, self.default_cost, best)
 
     def cost_on_grid(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
