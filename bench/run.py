@@ -245,6 +245,8 @@ def peak_memory_i4() -> dict:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--runs", type=int, default=3)
+    parser.add_argument("--only", metavar="TEXT",
+                        help="run only the cases whose name contains TEXT (the results files then hold only those)")
     args = parser.parse_args()
     big = PlannerSettings(max_planning_time=60.0, max_resolution=6)
     cases = [(p.stem, h, scenario_case(p, h)) for p in SCENARIOS for h in ("dubins", "none")]
@@ -256,10 +258,14 @@ def main() -> int:
               if load_scenario(p).world.occupancy is not None]
     cases += [("convert_occupancy_1M", "-", convert_case()), ("terrain_50_polygons", "-", terrain_case()),
               ("heuristic_i4", "-", heuristic_case())]
-    rows = [peak_memory_i4()]
-    print(f"field_100m at i = 4 only: peak RSS {rows[0]['peak_rss_mb_i4']:.0f} MB, "
-          f"{rows[0]['total_s']:.2f} s, explored {rows[0]['explored_states']}", flush=True)
-    rows[0].update(runs=1, total_min_s=rows[0]["total_s"], total_max_s=rows[0]["total_s"], peak_rss_mb=0.0)
+    rows = []
+    if args.only:
+        cases = [c for c in cases if args.only in c[0]]
+    else:
+        rows.append(peak_memory_i4())
+        print(f"field_100m at i = 4 only: peak RSS {rows[0]['peak_rss_mb_i4']:.0f} MB, "
+              f"{rows[0]['total_s']:.2f} s, explored {rows[0]['explored_states']}", flush=True)
+        rows[0].update(runs=1, total_min_s=rows[0]["total_s"], total_max_s=rows[0]["total_s"], peak_rss_mb=0.0)
     for name, heuristic, case in cases:
         rows.append(timed(case, args.runs))
         r = rows[-1]

@@ -338,6 +338,20 @@ def wavefront(grid: CellGrid, t: np.ndarray, goal_nodes: np.ndarray, moves, step
     K, nx, ny = grid.n_headings, grid.nx, grid.ny
     from_heading, move_di, move_dj = moves
     t_flat = t.ravel()
+    # Per move, which nodes it may reach from its predecessor (inside the grid, not across a
+    # wall) and the predecessor's cell offset: one lookup each in the loop below.
+    cells = np.arange(nx * ny)
+    col, row = cells % nx, cells // nx
+    allowed = np.empty((from_heading.shape[0], grid.size), dtype=bool)
+    for m in range(from_heading.shape[0]):
+        for k in range(K):
+            ux, uy = col - move_di[m, k], row - move_dj[m, k]
+            ok = (ux >= 0) & (ux < nx) & (uy >= 0) & (uy < ny)
+            if edges is not None:
+                inside = np.flatnonzero(ok)
+                ok[inside] = edges[0][edges[1][m, k], uy[inside] * nx + ux[inside]]
+            allowed[m, k::K] = ok
+    offset = move_dj * nx + move_di  # (M, K) cell index of the node minus that of its predecessor
     dist = np.full(grid.size, np.inf)
     final = np.zeros(grid.size, dtype=bool)
     owner = np.zeros(grid.size, dtype=np.int64)  # scratch for removing duplicate nodes
@@ -361,20 +375,14 @@ def wavefront(grid: CellGrid, t: np.ndarray, goal_nodes: np.ndarray, moves, step
         final[nodes] = True
         k = nodes % K
         cell = nodes // K
-        ix, iy = cell % nx, cell // nx
         base = dist[nodes]
         t_here = t_flat[cell]
         pushed, pushed_dist = [], []
         for m in range(from_heading.shape[0]):
-            ku = from_heading[m, k]
-            ux = ix - move_di[m, k]
-            uy = iy - move_dj[m, k]
-            ok = (ux >= 0) & (ux < nx) & (uy >= 0) & (uy < ny)
-            if edges is not None:
-                inside = np.flatnonzero(ok)
-                ok[inside] = edges[0][edges[1][m, k[inside]], uy[inside] * nx + ux[inside]]
-            ucell = uy[ok] * nx + ux[ok]
-            u = ucell * K + ku[ok]
+            ok = np.flatnonzero(allowed[m, nodes])
+            km = k[ok]
+            ucell = cell[ok] - offset[m, km]
+            u = ucell * K + from_heading[m, km]
             nd = base[ok] + step * 0.5 * (t_flat[ucell] + t_here[ok])
             better = nd < dist[u]
             u, nd = u[better], nd[better]
