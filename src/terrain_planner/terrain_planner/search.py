@@ -28,6 +28,7 @@ from __future__ import annotations
 import heapq
 import math
 import time
+from array import array
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -173,8 +174,10 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     flat = None if terrain.is_uniform else terrain.flat_map(world.bounds, step)
     budget.check()
 
-    # Every generated state as (x [m], y [m], heading index, parent id, action, integer cost).
-    states = [(start[0], start[1], 0, -1, 0, 0)]
+    # Every generated state, by id: position [m], heading index, parent id, action, integer cost.
+    # Typed arrays hold a million states in 48 MB, a third of what tuples or lists take.
+    xs, ys = array("d", [start[0]]), array("d", [start[1]])
+    ms, parents, acts, costs = array("q", [0]), array("q", [-1]), array("q", [0]), array("q", [0])
     # Best rank (integer cost, or length for paper_eq5) that reached each cell.
     best_array = np.full(grid.size, _INF, dtype=np.int64)
     best = memoryview(best_array)
@@ -197,7 +200,7 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
         clear.flags
     while open_list:
         f, neg_rank, sid = pop(open_list)
-        x, y, m, _, _, g_here = states[sid]
+        x, y, m = xs[sid], ys[sid], ms[sid]
         # States lie inside the bounds, so only the far edge (x = xmax) needs clamping.
         ix = int((x - x0) // dx)
         iy = int((y - y0) // dx)
@@ -212,7 +215,8 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
         budget.expansions += 1
         if abs(x - gx) <= hw and abs(y - gy) <= hw and (
                 any_heading or goal.contains(x, y, float(lattice.heading(m)))):
-            return _outcome(sid, states, lattice, explored, time.perf_counter() - started)
+            return _outcome(sid, (xs, ys, ms, parents, acts, costs), lattice, explored,
+                            time.perf_counter() - started)
         pts = None
         col = int((x - c_x0) // c_cell)
         row = int((y - c_y0) // c_cell)
@@ -234,6 +238,7 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
             mid = 0.5 * (pts[:, 1:] + pts[:, :-1])
             edge = step * terrain.cost_near(mid[..., 0], mid[..., 1], x, y, step).mean(axis=1)
             edges = [math.ceil(v * COST_SCALE) if math.isfinite(v) else None for v in edge.tolist()]
+        g_here = costs[sid]
         rank_here = -neg_rank
         ends_m, next_here = ends[m], next_m[m]
         for a in range(3):
@@ -262,11 +267,16 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
                 f_next = rank + _scaled(t_here, h_next)
             else:
                 f_next = g + h_next
-            states.append((ex, ey, mk, sid, ACTIONS[a], g))
+            xs.append(ex)
+            ys.append(ey)
+            ms.append(mk)
+            parents.append(sid)
+            acts.append(ACTIONS[a])
+            costs.append(g)
             budget.generated += 1
             # Where the wavefront never arrived (h = inf) the state is still searched, after
             # every state it did reach and cheapest first, not deepest first.
-            push(open_list, (f_next if f_next < _INF else _INF + rank, -rank, len(states) - 1))
+            push(open_list, (f_next if f_next < _INF else _INF + rank, -rank, len(xs) - 1))
     raise NoPathFound(
         f"no path at resolution {lattice.level} after exploring {explored} states "
         f"(every reachable cell was searched)",
@@ -277,18 +287,17 @@ def _scaled(t: float, h: int) -> int:
     return _INF if h >= _INF or not t < math.inf else int(round(t * h))
 
 
-def _outcome(goal_id, states, lattice, explored, search_time) -> SearchOutcome:
+def _outcome(goal_id, table, lattice, explored, search_time) -> SearchOutcome:
+    xs, ys, ms, parents, acts, costs = (np.frombuffer(a, dtype=np.float64 if a.typecode == "d" else np.int64)
+                                        for a in table)
     chain = []
     sid = goal_id
     while sid >= 0:
         chain.append(sid)
-        sid = states[sid][3]
-    chain.reverse()
-    path = np.array([(states[s][0], states[s][1], float(lattice.heading(states[s][2]))) for s in chain])
-    actions = np.array([states[s][4] for s in chain[1:]], dtype=np.int64)
-    table = np.array(states, dtype=float).reshape(-1, 6)
-    par = table[1:, 3].astype(np.int64)
-    tree = np.column_stack([table[par, 0], table[par, 1], lattice.heading(table[par, 2].astype(np.int64)),
-                            table[1:, 4]]) if len(par) else np.zeros((0, 4))
-    return SearchOutcome(path, actions, states[goal_id][5] / COST_SCALE, explored, len(states),
-                         tree, search_time)
+        sid = int(parents[sid])
+    chain = np.array(chain[::-1], dtype=np.int64)
+    path = np.column_stack([xs[chain], ys[chain], lattice.heading(ms[chain])])
+    actions = acts[chain[1:]].copy()
+    par = parents[1:]
+    tree = np.column_stack([xs[par], ys[par], lattice.heading(ms[par]), acts[1:]]) if len(par) else np.zeros((0, 4))
+    return SearchOutcome(path, actions, int(costs[goal_id]) / COST_SCALE, explored, len(xs), tree, search_time)
