@@ -66,3 +66,15 @@ def spin_until():
         return bool(predicate())
 
     return spin
+
+
+@pytest.fixture
+def harness(ros_context, ros_executor):
+    """A :class:`node_harness.Harness`: the planner node's peer on the test's private context."""
+    from node_harness import Harness
+
+    h = Harness(ros_context, ros_executor)
+    try:
+        yield h
+    finally:
+        h.close()

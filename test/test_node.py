@@ -9,18 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from node_harness import GOAL, START, Harness, blocked_along, grid, map_msg, path_xy, rect, terrain_msg
+from node_harness import GOAL, START, blocked_along, grid, map_msg, path_xy, rect, terrain_msg
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"
-
-
-@pytest.fixture
-def harness(ros_context, ros_executor):
-    h = Harness(ros_context, ros_executor)
-    try:
-        yield h
-    finally:
-        h.close()
 
 
 def _plan(h, start=START, goal=GOAL):

@@ -12,7 +12,7 @@ import math
 
 import pytest
 
-from node_harness import GOAL, START, Harness, grid, map_msg, pose_msg, rect, terrain_msg
+from node_harness import GOAL, START, grid, map_msg, pose_msg, rect, terrain_msg
 
 NAN, INF = float("nan"), float("inf")
 BLOCK = (4.0, 0.0, 6.0, 2.6)          # the obstacle of every case's world
@@ -186,15 +186,6 @@ CASES = [
      {"max_resolution": 2, "ring": True}),
     ("expansion-budget", start_then_goal(START, GOAL), "TIMEOUT", "expansion budget", {"max_iterations": 1}),
 ]
-
-
-@pytest.fixture
-def harness(ros_context, ros_executor):
-    h = Harness(ros_context, ros_executor)
-    try:
-        yield h
-    finally:
-        h.close()
 
 
 @pytest.mark.parametrize("name, action, code, fragment, params", CASES, ids=[c[0] for c in CASES])

@@ -14,15 +14,6 @@ REACHABLE = (6.0, 3.5)
 LONG = dict(max_resolution=16, max_planning_time=60.0)
 
 
-@pytest.fixture
-def harness(ros_context, ros_executor):
-    h = Harness(ros_context, ros_executor)
-    try:
-        yield h
-    finally:
-        h.close()
-
-
 def _running(h):
     return lambda: h.planner._cancel is not None
 

@@ -10,18 +10,9 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from node_harness import Harness, blocked_along, path_xy
+from node_harness import blocked_along, path_xy
 from test_real_maps import MAPS, SCENARIOS, in_slow_zone, original, slow_cells
 from terrain_planner.scenario import load_scenario
-
-
-@pytest.fixture
-def harness(ros_context, ros_executor):
-    h = Harness(ros_context, ros_executor)
-    try:
-        yield h
-    finally:
-        h.close()
 
 
 @pytest.fixture
