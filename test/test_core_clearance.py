@@ -104,3 +104,32 @@ def test_cost_near_equals_cost_at(case):
     for x, y in rng.uniform(0, 12, (200, 2)):
         px, py = x + rng.uniform(-reach, reach, 30), y + rng.uniform(-reach, reach, 30)
         assert np.array_equal(world.terrain.cost_near(px, py, x, y, reach), world.terrain.cost_at(px, py))
+
+
+def test_states_on_cell_edges_still_get_their_sweep_checked():
+    # Coarse cells of exactly reach / 8 share their edges with the occupancy cells, and a state a
+    # rounding error from such an edge once skipped the sweep of an action ending in an obstacle.
+    import math
+
+    from terrain_planner.errors import NoPathFound
+    from terrain_planner.heuristics import GoalRegion, build_heuristic
+    from terrain_planner.search import Budget, astar
+
+    lattice = Lattice(VehicleParams(), 1)
+    res = lattice.step / 8
+    end_dx = float(lattice.primitives[0, 1, -1, 0])  # the straight action from heading 0
+    n = int(12 / res)
+    tried = 0
+    for k in range(10, 80):
+        for x in (k * res, float(np.nextafter(k * res, 0)), float(np.nextafter(k * res, 99))):
+            occ = np.zeros((n, n), dtype=np.int8)
+            j = math.floor((x + end_dx) / res)
+            occ[n // 2, j] = 100                     # the cell the straight action ends in
+            world = World((0, 0, n * res, n * res), occupancy=OccupancyGrid(occ, GridGeometry(n, n, res)))
+            y = (n // 2 + 0.5) * res
+            goal = GoalRegion(x + end_dx, y, 1e-6)   # reachable only by driving into the obstacle
+            h = build_heuristic("none", world, lattice, goal)
+            with pytest.raises(NoPathFound):
+                astar(world, lattice, goal, h, (x, y, 0.0), Budget(5.0, 100_000))
+            tried += 1
+    assert tried == 210

@@ -138,3 +138,14 @@ def test_goal_heading_restricts_the_seed_layers():
     h = build_heuristic("dubins", open_world(), LATTICE, goal).values
     assert h[3, 3, N] == 0.0
     assert h[3, 3, E] > 0.0
+
+
+@pytest.mark.parametrize("name", ["manhattan", "dubins", "reeds_shepp"])
+def test_a_goal_in_the_last_column_is_reachable_by_the_wavefront(name):
+    # 10 m at 0.9 m cells: the 12th column's centre lies past the edge (x = 10.33); moves into it
+    # must not count as leaving the world.
+    lattice = Lattice(VehicleParams(), 1)
+    world = world_with(bounds=(0, 0, 10, 10))
+    h = build_heuristic(name, world, lattice, GoalRegion(9.95, 5.0, lattice.dx / 2))
+    assert h.grid.centres()[0][-1] > 10.0
+    assert np.isfinite(h.at(2.0, 5.0, 0.0))

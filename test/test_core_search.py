@@ -147,7 +147,9 @@ def test_time_budget_raises_within_bounds(budget):
     started = time.monotonic()
     with pytest.raises(PlanningTimeout, match="time budget"):
         Planner(settings).plan(world, (1, 1, 0), (59, 1))
-    assert time.monotonic() - started <= budget + 0.05
+    # A sanity bound in wall time on a shared machine; the 50 ms promise is checked in the planning
+    # thread's CPU time by test_properties and in wall time by make soak.
+    assert time.monotonic() - started <= budget + 0.25
 
 
 def test_cancel_from_another_thread_stops_quickly():
@@ -159,7 +161,7 @@ def test_cancel_from_another_thread_stops_quickly():
     with pytest.raises(PlanningCanceled):
         Planner(PlannerSettings(max_planning_time=30, max_resolution=6, heuristic="none")).plan(
             world, (1, 1, 0), (59, 1), cancel=cancel)
-    assert time.monotonic() - started < 0.1 + 0.05
+    assert time.monotonic() - started < 0.1 + 0.25   # far less than the 30 s budget: it stopped
 
 
 BAD = [

@@ -149,7 +149,7 @@ class CoarseMask:
 
     @classmethod
     def for_reach(cls, bounds, reach: float, finest: float = 0.0, max_cells: int = 1_000_000) -> "CoarseMask":
-        """A mask with cells a quarter of ``reach`` [m], no finer than ``finest`` [m] (the
+        """A mask with cells an eighth of ``reach`` [m], no finer than ``finest`` [m] (the
         rasters it will mark) and no more than about ``max_cells`` of them."""
         xmin, ymin, xmax, ymax = bounds
         area = max((xmax - xmin) * (ymax - ymin), 0.0)
@@ -238,7 +238,9 @@ class CoarseMask:
         Beyond the bounds counts as marked, so a clear cell's reach also stays
         inside the world.
         """
-        r = math.ceil(reach / self.cell)
+        # ceil(reach / cell) cells would do in exact arithmetic; one more absorbs the rounding of
+        # positions near cell edges (x + offset, origin + c * res) wherever it may fall.
+        r = math.ceil(reach / self.cell) + 1
         padded = np.pad(self.marked, r, constant_values=True)
         from scipy import ndimage
 

@@ -225,7 +225,9 @@ def edge_free(world: World, grid: CellGrid, displacements: np.ndarray) -> np.nda
     Returns
     -------
     numpy.ndarray
-        (D, ny * nx) bool, indexed by the cell the move starts from.
+        (D, ny * nx) bool, indexed by the cell the move starts from.  Cells
+        with nothing within the longest move's reach are free without a test:
+        every line from their centre lies within that reach.
     """
     D = len(displacements)
     free = np.ones((D, grid.ny * grid.nx), dtype=bool)
@@ -250,9 +252,18 @@ def edge_free(world: World, grid: CellGrid, displacements: np.ndarray) -> np.nda
         for offset in (-1 / 3, 0.0, 1 / 3):
             ax = cx[near] + offset * normal[0]
             ay = cy[near] + offset * normal[1]
-            open_lines += ~world.blocked_segments(ax, ay, ax + di * grid.dx, ay + dj * grid.dx)
+            # Lines are pulled inside the world: the last column's centre may lie past its edge,
+            # and the bounds are the cells' business (cell_costs), not the moves'.
+            open_lines += ~world.blocked_segments(*_inside(world, ax, ay), *_inside(world, ax + di * grid.dx,
+                                                                                  ay + dj * grid.dx))
         free[d, near] = open_lines >= 1
     return free
+
+
+def _inside(world: World, xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Points clipped into the world's bounds, just short of the far edges (where rasters end)."""
+    xmin, ymin, xmax, ymax = world.bounds
+    return (np.clip(xs, xmin, np.nextafter(xmax, -np.inf)), np.clip(ys, ymin, np.nextafter(ymax, -np.inf)))
 
 
 def _clear_index(clear, xs, ys):
@@ -338,23 +349,27 @@ def wavefront(grid: CellGrid, t: np.ndarray, goal_nodes: np.ndarray, moves, step
     K, nx, ny = grid.n_headings, grid.nx, grid.ny
     from_heading, move_di, move_dj = moves
     t_flat = t.ravel()
-    # Per move, which nodes it may reach from its predecessor (inside the grid, not across a
-    # wall) and the predecessor's cell offset: one lookup each in the loop below.
+    # Per displacement, which cells a move may reach from its predecessor (inside the grid, not
+    # across a wall), and per move the predecessor's cell offset: one lookup each in the loop.
+    pairs = np.stack([move_di.ravel(), move_dj.ravel()], axis=1)
+    displacements, index = np.unique(pairs, axis=0, return_inverse=True)  # as move_edges numbers them
+    index = index.reshape(move_di.shape)
+    if edges is not None:
+        assert np.array_equal(edges[1], index), "edges were made for other moves"
     cells = np.arange(nx * ny)
     col, row = cells % nx, cells // nx
-    allowed = np.empty((from_heading.shape[0], grid.size), dtype=bool)
-    for m in range(from_heading.shape[0]):
-        for k in range(K):
-            ux, uy = col - move_di[m, k], row - move_dj[m, k]
-            ok = (ux >= 0) & (ux < nx) & (uy >= 0) & (uy < ny)
-            if edges is not None:
-                inside = np.flatnonzero(ok)
-                ok[inside] = edges[0][edges[1][m, k], uy[inside] * nx + ux[inside]]
-            allowed[m, k::K] = ok
+    reachable = np.empty((len(displacements), nx * ny), dtype=bool)
+    for d, (di, dj) in enumerate(displacements):
+        ux, uy = col - di, row - dj
+        ok = (ux >= 0) & (ux < nx) & (uy >= 0) & (uy < ny)
+        if edges is not None:
+            inside = np.flatnonzero(ok)
+            ok[inside] = edges[0][d, uy[inside] * nx + ux[inside]]
+        reachable[d] = ok
     offset = move_dj * nx + move_di  # (M, K) cell index of the node minus that of its predecessor
     dist = np.full(grid.size, np.inf)
     final = np.zeros(grid.size, dtype=bool)
-    owner = np.zeros(grid.size, dtype=np.int64)  # scratch for removing duplicate nodes
+    owner = np.zeros(grid.size, dtype=np.int32)  # scratch for removing duplicate nodes
     seeds = np.unique(goal_nodes)
     dist[seeds] = 0.0
     # Dial's bucket queue: every move costs >= step, so bucket b holds distances in
@@ -368,8 +383,9 @@ def wavefront(grid: CellGrid, t: np.ndarray, goal_nodes: np.ndarray, moves, step
         nodes = np.concatenate([n for n, _ in entries])
         nodes_dist = np.concatenate([d for _, d in entries])
         nodes = nodes[(nodes_dist <= dist[nodes]) & ~final[nodes]]
-        owner[nodes] = np.arange(len(nodes))
-        nodes = nodes[owner[nodes] == np.arange(len(nodes))]  # one entry per node, no sort
+        order = np.arange(len(nodes), dtype=np.int32)
+        owner[nodes] = order
+        nodes = nodes[owner[nodes] == order]  # one entry per node, no sort
         if not nodes.size:
             continue
         final[nodes] = True
@@ -379,7 +395,7 @@ def wavefront(grid: CellGrid, t: np.ndarray, goal_nodes: np.ndarray, moves, step
         t_here = t_flat[cell]
         pushed, pushed_dist = [], []
         for m in range(from_heading.shape[0]):
-            ok = np.flatnonzero(allowed[m, nodes])
+            ok = np.flatnonzero(reachable[index[m, k], cell])
             km = k[ok]
             ucell = cell[ok] - offset[m, km]
             u = ucell * K + from_heading[m, km]

@@ -195,9 +195,6 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     any_heading = goal.heading is None
     all_free = (True, True, True)
     push, pop = heapq.heappush, heapq.heappop
-    # ClearMap.is_clear, inlined: this runs for every expanded state.
-    c_x0, c_y0, c_cell, c_nx, c_ny, c_flags = clear.origin[0], clear.origin[1], clear.cell, clear.nx, clear.ny, \
-        clear.flags
     while open_list:
         f, neg_rank, sid = pop(open_list)
         x, y, m = xs[sid], ys[sid], ms[sid]
@@ -218,9 +215,7 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
             return _outcome(sid, (xs, ys, ms, parents, acts, costs), lattice, explored,
                             time.perf_counter() - started)
         pts = None
-        col = int((x - c_x0) // c_cell)
-        row = int((y - c_y0) // c_cell)
-        if 0 <= col < c_nx and 0 <= row < c_ny and c_flags[row * c_nx + col]:
+        if clear.is_clear(x, y):
             free = all_free
         else:
             pts = rel[m] + (x, y)  # (3, n + 1, 2)

@@ -224,6 +224,8 @@ class TerrainModel:
             key = (reach, math.floor(x / reach), math.floor(y / reach))
             near = self._near.get(key)
             if near is None:
+                if len(self._near) > 100_000:  # bounded for long-lived worlds planned at fine levels
+                    self._near.clear()
                 x0, y0 = key[1] * reach, key[2] * reach
                 near = self._near[key] = [(self.regions[n].polygon, float(self._costs[n])) for n in
                                           self._tree.query(shapely.box(x0 - reach, y0 - reach, x0 + 2 * reach,
