@@ -104,6 +104,9 @@ def test_scenario_publisher_feeds_planner_node_across_processes(ros_context, ros
             while not matched() and time.monotonic() < deadline:
                 ros_executor.spin_once(timeout_sec=0.05)
             assert matched(), "the planner's publishers were not discovered"
+            deadline = time.monotonic() + 0.5  # the graph lists a writer a moment before it matches us
+            while time.monotonic() < deadline:
+                ros_executor.spin_once(timeout_sec=0.05)
             publisher = _start("scenario_publisher", str(scenario), "--ros-args", "-r", f"__ns:={ns}", log=slog)
             deadline = time.monotonic() + 30.0
             while time.monotonic() < deadline and not (
