@@ -148,12 +148,15 @@ class CoarseMask:
             self.marked[-1, :] = True
 
     @classmethod
-    def for_reach(cls, bounds, reach: float, finest: float = 0.0, max_cells: int = 1_000_000) -> "CoarseMask":
-        """A mask with cells an eighth of ``reach`` [m], no finer than ``finest`` [m] (the
-        rasters it will mark) and no more than about ``max_cells`` of them."""
+    def for_reach(cls, bounds, reach: float, max_cells: int = 1_000_000) -> "CoarseMask":
+        """A mask with cells an eighth of ``reach`` [m], and no more than about ``max_cells``.
+
+        Every mask made for the same bounds and reach has the same cells, so
+        the search finds a state's cell once for all of them.
+        """
         xmin, ymin, xmax, ymax = bounds
         area = max((xmax - xmin) * (ymax - ymin), 0.0)
-        return cls(bounds, max(reach / 8, finest, math.sqrt(area / max_cells)))
+        return cls(bounds, max(reach / 8, math.sqrt(area / max_cells)))
 
     def _span(self, lo: np.ndarray, hi: np.ndarray, axis: int) -> tuple[np.ndarray, np.ndarray]:
         """Coarse index range [first, last] covering closed intervals [lo, hi] [m]."""

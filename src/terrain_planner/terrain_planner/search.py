@@ -172,6 +172,11 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     # States with no obstacle, or one terrain cost, within one action's reach skip the exact tests.
     clear = world.clear_map(step)
     flat = None if terrain.is_uniform else terrain.flat_map(world.bounds, step)
+    clear_flags = clear.flags
+    flat_costs = None if flat is None else flat.costs
+    if flat is not None and (flat.origin, flat.cell, flat.nx, flat.ny) != (clear.origin, clear.cell, clear.nx, clear.ny):
+        raise AssertionError("the clearance and flat-cost maps must share their cells")
+    default_cost = terrain.default_cost
     budget.check()
 
     # Every generated state, by id: position [m], heading index, parent id, action, integer cost.
@@ -215,15 +220,16 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
             return _outcome(sid, (xs, ys, ms, parents, acts, costs), lattice, explored,
                             time.perf_counter() - started)
         pts = None
-        if clear.is_clear(x, y):
+        cell_i = clear.index(x, y)  # the same cell in the clearance and the flat-cost map
+        if cell_i >= 0 and clear_flags[cell_i]:
             free = all_free
         else:
             pts = rel[m] + (x, y)  # (3, n + 1, 2)
             free = (~world.blocked_polylines(pts)).tolist()
             if not any(free):
                 continue
-        t_flat = terrain.default_cost if flat is None else flat.cost(x, y)
-        if t_flat == terrain.default_cost:
+        t_flat = default_cost if flat is None else flat_costs[cell_i] if cell_i >= 0 else math.nan
+        if t_flat == default_cost:
             edges = default_edges
         elif t_flat == t_flat:  # not NaN: one cost all around
             edges = (math.ceil(step * t_flat * COST_SCALE),) * 3 if t_flat < math.inf else (None,) * 3

@@ -166,8 +166,7 @@ class TerrainModel:
         """
         key = (tuple(bounds), round(float(reach), 9))
         if key not in self._flat_maps:
-            res = self.cost_grid.geometry.resolution if self.cost_grid is not None else 0.0
-            mask = CoarseMask.for_reach(bounds, reach, res)
+            mask = CoarseMask.for_reach(bounds, reach)
             for region in self.regions:
                 mask.mark_geometry(region.polygon.boundary)  # inside and outside are each one cost
             if self.cost_grid is not None:

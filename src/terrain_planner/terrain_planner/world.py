@@ -130,8 +130,7 @@ class World:
         """
         key = round(float(reach), 9)
         if key not in self._clear_maps:
-            finest = self.finest_resolution
-            mask = CoarseMask.for_reach(self.bounds, reach, finest if math.isfinite(finest) else 0.0)
+            mask = CoarseMask.for_reach(self.bounds, reach)
             for raster in self._rasters:
                 mask.mark_raster(raster.values, raster.geometry, raster.outside)
             mask.mark_geometry(self._union)
