@@ -155,7 +155,7 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     K = lattice.n_headings
     step = lattice.step
     rel = lattice.primitives[:, :, :, :2]  # (K, 3, n + 1, 2)
-    # The loop below runs per expanded state: it reads plain Python lists and
+    # The loop below runs per expanded state: it reads plain Python lists, typed arrays and
     # memoryviews, which index an order of magnitude faster than numpy scalars.
     ends = lattice.primitives[:, :, -1, :2].tolist()  # [heading][action] -> [dx, dy]
     next_m = lattice.successor_heading.tolist()
@@ -186,7 +186,8 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     # Best rank (integer cost, or length for paper_eq5) that reached each cell.
     best_array = np.full(grid.size, _INF, dtype=np.int64)
     best = memoryview(best_array)
-    ix0, iy0 = (int(v) for v in grid.cell_of(start[0], start[1]))
+    ix0 = min(int((start[0] - x0) // dx), nx - 1)  # as the loop computes cells
+    iy0 = min(int((start[1] - y0) // dx), ny - 1)
     h0 = h_of[(iy0 * nx + ix0) * K + layer_of[0]]
     t0 = float(terrain.cost_at(np.array([start[0]]), np.array([start[1]]))[0]) if literal else 1.0
     f0 = h0 if not literal else _scaled(t0, h0)
