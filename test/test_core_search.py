@@ -225,3 +225,13 @@ def test_terrain_cost_ratio_beyond_the_supported_range_is_refused():
         TerrainModel([region(10 * MAX_COST_RATIO, 1, 1, 2, 2)])
     with pytest.raises(InvalidInput, match="impassable"):
         TerrainModel([region(1e-3, 1, 1, 2, 2)], default_cost=1e4)
+
+
+def test_a_level_whose_grid_is_too_big_is_not_tried():
+    # 60 x 60 m: level 1 has 67 x 67 x 4 = 17,956 states, level 2 four times... over this cap.
+    world = big_world()
+    settings = PlannerSettings(max_resolution=3, max_grid_states=20_000, heuristic="none")
+    with pytest.raises(PlanningTimeout, match="resolution 2 needs a grid of .* more than max_grid_states"):
+        Planner(settings).plan(world, (1, 1, 0), (59, 1))   # the goal is walled in: i = 1 fails
+    with pytest.raises(InvalidInput, match="max_grid_states"):
+        PlannerSettings(max_grid_states=0)

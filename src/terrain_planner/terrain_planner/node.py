@@ -100,6 +100,8 @@ def parameter_specs() -> tuple[ParamSpec, ...]:
                   (0.001, 3600.0)),
         ParamSpec("max_iterations", 2_000_000, "Budget of explored states over all levels [count].",
                   (1, 2 ** 31 - 1)),
+        ParamSpec("max_grid_states", 30_000_000, "Largest (x, y, theta) grid one level may use, about "
+                  "40 bytes each [states]; finer levels are not tried.", (1, 2 ** 31 - 1)),
         ParamSpec("goal_tolerance", 0.0,
                   "Half-width of the square goal region [m]; 0 = half a lattice cell (dx / 2).",
                   (0.0, 100.0)),
@@ -157,7 +159,7 @@ def settings_from_parameters(values: dict) -> PlannerSettings:
     return PlannerSettings(
         vehicle=vehicle, heuristic=str(values["heuristic"]), max_resolution=int(values["max_resolution"]),
         max_planning_time=float(values["max_planning_time"]), max_iterations=int(values["max_iterations"]),
-        goal_tolerance=float(values["goal_tolerance"]), goal_heading=bool(values["use_goal_heading"]),
+        max_grid_states=int(values["max_grid_states"]), goal_tolerance=float(values["goal_tolerance"]), goal_heading=bool(values["use_goal_heading"]),
         goal_heading_tolerance=float(values["goal_heading_tolerance"]), anytime=bool(values["anytime"]),
         cost_model=str(values["cost_model"]))
 
@@ -187,7 +189,8 @@ def parameters_from_settings(settings: PlannerSettings) -> list[Parameter]:
     values = dict(velocity=float(v.velocity), wheelbase=float(v.wheelbase), max_steering_angle=float(v.max_steer),
                   heuristic=settings.heuristic, max_resolution=int(settings.max_resolution),
                   max_planning_time=float(settings.max_planning_time),
-                  max_iterations=int(settings.max_iterations), goal_tolerance=float(settings.goal_tolerance),
+                  max_iterations=int(settings.max_iterations), max_grid_states=int(settings.max_grid_states),
+                  goal_tolerance=float(settings.goal_tolerance),
                   use_goal_heading=bool(settings.goal_heading),
                   goal_heading_tolerance=float(settings.goal_heading_tolerance),
                   anytime=bool(settings.anytime), cost_model=settings.cost_model)

@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import (GoalInCollision, GoalOutsideMap, InvalidInput, NoPathFound, PlannerError,
-                     StartInCollision, StartOutsideMap)
-from .heuristics import HEURISTICS, GoalRegion, Heuristic, build_heuristic
+                     PlanningTimeout, StartInCollision, StartOutsideMap)
+from .heuristics import HEURISTICS, CellGrid, GoalRegion, Heuristic, build_heuristic
 from .search import COST_MODELS, Budget, astar
 from .vehicle import Lattice, VehicleParams, arc_points, wrap_angle
 from .world import World
@@ -40,6 +40,10 @@ class PlannerSettings:
         Budget for one plan, heuristics included [s], > 0.
     max_iterations : int
         Budget of explored states over all levels (>= 1).
+    max_grid_states : int
+        Largest (x, y, theta) grid one level may use [states]; the wavefront
+        and the search keep about 40 bytes per state, so the default of 30
+        million bounds a level near 1.2 GB.  A finer level is not tried.
     goal_tolerance : float
         Half-width of the square goal region [m]; 0 means dx / 2 of each level
         (the paper's goal region of one cell).
@@ -63,6 +67,7 @@ class PlannerSettings:
     max_resolution: int = 4
     max_planning_time: float = 5.0
     max_iterations: int = 2_000_000
+    max_grid_states: int = 30_000_000
     goal_tolerance: float = 0.0
     goal_heading: bool = False
     goal_heading_tolerance: float = math.pi / 4
@@ -80,6 +85,8 @@ class PlannerSettings:
             raise InvalidInput(f"max_resolution must be an integer in 1..64, got {self.max_resolution!r}")
         if not isinstance(self.max_iterations, int) or self.max_iterations < 1:
             raise InvalidInput(f"max_iterations must be an integer >= 1, got {self.max_iterations!r}")
+        if not isinstance(self.max_grid_states, int) or self.max_grid_states < 1:
+            raise InvalidInput(f"max_grid_states must be an integer >= 1, got {self.max_grid_states!r}")
         checks = {
             "max_planning_time": (self.max_planning_time, 0.0, False),
             "goal_tolerance": (self.goal_tolerance, 0.0, True),
@@ -236,6 +243,14 @@ class Planner:
             lattice = Lattice(s.vehicle, level, heading_offset=start[2], sample_spacing=spacing)
             region = self.goal_region(goal, lattice)
             try:
+                states = CellGrid.for_world(world, lattice).size
+                if states > s.max_grid_states:
+                    # A memory budget: refining further would need more than the robot should give.
+                    raise PlanningTimeout(
+                        f"resolution {level} needs a grid of {states} states, more than max_grid_states "
+                        f"({s.max_grid_states}); lower max_resolution, or raise max_grid_states if memory "
+                        "allows (about 40 bytes a state)",
+                        explored_states=budget.expansions, generated_states=budget.generated)
                 heuristic = self._cache.get(level)
                 if heuristic is None:
                     heuristic = build_heuristic(s.heuristic, world, lattice, region, budget.check)

@@ -19,7 +19,7 @@ Keys (lengths in m, angles in rad)::
     terrain_mask: {map: PATH/TO/MASK.yaml, kind: speed_percent | cost}
     map: {occupied_threshold: 65, allow_unknown: true, inflation_radius: 0.0}
       # read like the node's parameters of the same names
-    planner: {heuristic, max_resolution, max_planning_time, max_iterations,
+    planner: {heuristic, max_resolution, max_planning_time, max_iterations, max_grid_states,
               goal_tolerance, goal_heading, goal_heading_tolerance, anytime, cost_model}
     paper: {...}                          # the paper's figures, for the reproduction table
 """
