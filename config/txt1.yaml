@@ -15,7 +15,7 @@
     max_resolution: 4
     max_planning_time: 2.0
     max_iterations: 2000000
-    max_grid_states: 30000000      # ~40 bytes a state: a finer level needing more is not tried
+    max_grid_states: 30000000      # ~50 bytes a state: a finer level needing more is not tried
     goal_tolerance: 0.0            # half-width of the goal square; 0 = half a lattice cell
     use_goal_heading: false
     goal_heading_tolerance: 0.7853981633974483

@@ -101,7 +101,7 @@ def parameter_specs() -> tuple[ParamSpec, ...]:
         ParamSpec("max_iterations", 2_000_000, "Budget of explored states over all levels [count].",
                   (1, 2 ** 31 - 1)),
         ParamSpec("max_grid_states", 30_000_000, "Largest (x, y, theta) grid one level may use, about "
-                  "40 bytes each [states]; finer levels are not tried.", (1, 2 ** 31 - 1)),
+                  "50 bytes each [states]; finer levels are not tried.", (1, 2 ** 31 - 1)),
         ParamSpec("goal_tolerance", 0.0,
                   "Half-width of the square goal region [m]; 0 = half a lattice cell (dx / 2).",
                   (0.0, 100.0)),

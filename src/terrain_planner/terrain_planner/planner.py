@@ -42,8 +42,8 @@ class PlannerSettings:
         Budget of explored states over all levels (>= 1).
     max_grid_states : int
         Largest (x, y, theta) grid one level may use [states]; the wavefront
-        and the search keep about 40 bytes per state, so the default of 30
-        million bounds a level near 1.2 GB.  A finer level is not tried.
+        and the search keep about 50 bytes per state, so the default of 30
+        million bounds a level near 1.5 GB.  A finer level is not tried.
     goal_tolerance : float
         Half-width of the square goal region [m]; 0 means dx / 2 of each level
         (the paper's goal region of one cell).
@@ -249,7 +249,7 @@ class Planner:
                     raise PlanningTimeout(
                         f"resolution {level} needs a grid of {states} states, more than max_grid_states "
                         f"({s.max_grid_states}); lower max_resolution, or raise max_grid_states if memory "
-                        "allows (about 40 bytes a state)",
+                        "allows (about 50 bytes a state)",
                         explored_states=budget.expansions, generated_states=budget.generated)
                 heuristic = self._cache.get(level)
                 if heuristic is None:
