@@ -215,6 +215,10 @@ def test_warm_replan_reuses_the_heuristic():
     warm = planner.plan(world, (2.0, 2.0, 0.5), GOAL)
     assert cold.heuristic_time > 0 and warm.heuristic_time == 0.0
     assert_valid(warm, world, (2.0, 2.0, 0.5), GOAL, planner.settings)
+    # The same world object and goal reuse it; another world (even an equal one) or goal does not.
+    assert planner.plan(world, START, GOAL).heuristic_time == 0.0
+    assert planner.plan(world_with(), START, GOAL).heuristic_time > 0
+    assert planner.plan(world, START, (GOAL[0], GOAL[1] - 1.0)).heuristic_time > 0
 
 
 def test_terrain_cost_ratio_beyond_the_supported_range_is_refused():

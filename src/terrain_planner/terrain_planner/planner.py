@@ -193,6 +193,8 @@ class Planner:
 
     def __init__(self, settings: PlannerSettings | None = None) -> None:
         self.settings = settings or PlannerSettings()
+        # Heuristics per level, for one world and goal: a new start replans without rebuilding them.
+        self._cache_world: World | None = None
         self._cache_key = None
         self._cache: dict[int, Heuristic] = {}
 
@@ -229,11 +231,10 @@ class Planner:
         goal = _pose(goal, "goal", 2)
         budget = Budget(s.max_planning_time, s.max_iterations, cancel)
         _check_endpoints(world, start, goal)
-        key = (id(world), goal[:2], goal[2:] if s.goal_heading else (), s.goal_tolerance,
+        key = (goal[:2], goal[2:] if s.goal_heading else (), s.goal_tolerance,
                s.goal_heading_tolerance, s.heuristic, s.vehicle, s.sample_spacing)
-        if key != self._cache_key:
-            self._cache_key, self._cache = key, {}
-            self._cache_world = world  # keeps id(world) from being reused
+        if world is not self._cache_world or key != self._cache_key:
+            self._cache_world, self._cache_key, self._cache = world, key, {}
         spacing = min(s.sample_spacing, 0.9 * world.finest_resolution)
         levels: list[dict] = []
         best = None
