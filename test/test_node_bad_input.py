@@ -135,9 +135,9 @@ CASES = [
     ("terrain-no-points", send_terrain(_poly([])), "INVALID_INPUT", "at least 3", {}),
     ("terrain-self-intersecting", send_terrain(_poly([(0.0, 0.0), (3.0, 3.0), (3.0, 0.0), (0.0, 1.0)])),
      "INVALID_INPUT", "not simple", {}),
-    # A symmetric bowtie's signed areas cancel: the core reports it as zero area.
+    # A symmetric bowtie's signed areas cancel; it is still reported as what it is.
     ("terrain-bowtie", send_terrain(_poly([(0.0, 0.0), (2.0, 2.0), (2.0, 0.0), (0.0, 2.0)])),
-     "INVALID_INPUT", "terrain region 0 (patch): polygon", {}),
+     "INVALID_INPUT", "terrain region 0 (patch): polygon is not simple (Self-intersection", {}),
     ("terrain-collinear", send_terrain(_poly([(0.0, 0.0), (1.0, 1.0), (2.0, 2.0)])), "INVALID_INPUT",
      "zero area", {}),
     ("terrain-nan-vertex", send_terrain(_poly([(0.0, 0.0), (NAN, 1.0), (2.0, 0.0)])), "INVALID_INPUT",

@@ -44,7 +44,8 @@ def make_polygon(points, what: str) -> Polygon:
     if not np.isfinite(coords).all():
         raise InvalidInput(f"{what}: vertices contain NaN or infinite values")
     polygon = Polygon(coords)
-    if polygon.area <= 0:
+    # The hull, not the polygon: a symmetric bowtie has zero signed area but is self-intersecting.
+    if polygon.convex_hull.area <= 0:
         raise InvalidInput(f"{what}: polygon has zero area (collinear or repeated vertices)")
     if not polygon.is_valid:
         reason = shapely.is_valid_reason(polygon)
