@@ -294,6 +294,16 @@ class ClearMap(CoarseLookup):
         i = self.index(x, y)
         return i >= 0 and self.flags[i] == 1
 
+    def clear_at(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """:meth:`is_clear` of many points [m] at once (same flooring, False outside)."""
+        col = np.floor((np.asarray(xs) - self.origin[0]) / self.cell).astype(np.int64)
+        row = np.floor((np.asarray(ys) - self.origin[1]) / self.cell).astype(np.int64)
+        inside = (col >= 0) & (col < self.nx) & (row >= 0) & (row < self.ny)
+        flags = np.frombuffer(self.flags, dtype=np.uint8)
+        out = np.zeros(np.shape(col), dtype=bool)
+        out[inside] = flags[row[inside] * self.nx + col[inside]] == 1
+        return out
+
 
 @dataclass(frozen=True)
 class FlatCostMap(CoarseLookup):

@@ -238,8 +238,7 @@ def edge_free(world: World, grid: CellGrid, displacements: np.ndarray) -> np.nda
     cx, cy = np.meshgrid(xs, ys)
     cx, cy = cx.ravel(), cy.ravel()
     clear = world.clear_map(float(lengths.max()))
-    near = np.flatnonzero(~np.frombuffer(clear.flags, dtype=np.uint8).astype(bool)[
-        _clear_index(clear, cx, cy)])
+    near = np.flatnonzero(~clear.clear_at(cx, cy))
     if not near.size:
         return free
     for d, (di, dj) in enumerate(displacements):
@@ -264,13 +263,6 @@ def _inside(world: World, xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, n
     """Points clipped into the world's bounds, just short of the far edges (where rasters end)."""
     xmin, ymin, xmax, ymax = world.bounds
     return (np.clip(xs, xmin, np.nextafter(xmax, -np.inf)), np.clip(ys, ymin, np.nextafter(ymax, -np.inf)))
-
-
-def _clear_index(clear, xs, ys):
-    """Flat index into a ClearMap of points inside its grid."""
-    col = np.clip(np.floor((xs - clear.origin[0]) / clear.cell).astype(np.int64), 0, clear.nx - 1)
-    row = np.clip(np.floor((ys - clear.origin[1]) / clear.cell).astype(np.int64), 0, clear.ny - 1)
-    return row * clear.nx + col
 
 
 def _moves(name: str, grid: CellGrid, lattice: Lattice):
