@@ -671,15 +671,19 @@ def _code_name(code: int) -> str:
     return str(code)
 
 
-def main(args=None) -> int:
-    """``ros2 run terrain_planner planner_node [--ros-args ...]``."""
-    rclpy.init(args=args)
+def run_node(make_node, refusal: str, refused_code: int) -> int:
+    """Spin one node until Ctrl-C or shutdown: the body of every executable's ``main``.
+
+    ``rclpy.init`` must have been called.  A node that cannot be made (bad
+    parameters, a bad scenario file) is reported in one line starting with
+    ``refusal``, without a traceback, and gives ``refused_code``.
+    """
     try:
-        node = PlannerNode()
-    except Exception as exc:  # bad parameters: say so in one line, no traceback
-        print(f"terrain_planner: cannot start: {exc}", file=sys.stderr)
+        node = make_node()
+    except Exception as exc:
+        print(f"{refusal}{exc}", file=sys.stderr)
         rclpy.try_shutdown()
-        return 1
+        return refused_code
     try:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
@@ -688,6 +692,12 @@ def main(args=None) -> int:
         node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def main(args=None) -> int:
+    """``ros2 run terrain_planner planner_node [--ros-args ...]``."""
+    rclpy.init(args=args)
+    return run_node(PlannerNode, "terrain_planner: cannot start: ", 1)
 
 
 if __name__ == "__main__":

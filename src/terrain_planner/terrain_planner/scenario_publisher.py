@@ -39,7 +39,6 @@ import shapely
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.utilities import remove_ros_args
@@ -49,6 +48,7 @@ from . import conversions as conv
 from .errors import InvalidInput
 from .grids import GridGeometry
 from .maps import load_map
+from .node import run_node
 from .scenario import Scenario, load_scenario
 from .world import OccupancyGrid
 
@@ -196,20 +196,7 @@ def main(args=None) -> int:
     """``ros2 run terrain_planner scenario_publisher [SCENARIO.yaml] [--ros-args ...]``."""
     rclpy.init(args=args)
     plain = remove_ros_args(args if args is not None else sys.argv)[1:]
-    try:
-        node = ScenarioPublisher(plain[0] if plain else None)
-    except Exception as exc:
-        print(f"scenario_publisher: {exc}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(lambda: ScenarioPublisher(plain[0] if plain else None), "scenario_publisher: ", 2)
 
 
 if __name__ == "__main__":
