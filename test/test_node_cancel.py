@@ -18,19 +18,27 @@ def _running(h):
     return lambda: h.planner._cancel is not None
 
 
+def _start_long_plan(h):
+    """Start the planner, give it the ring map and START, send the trapped goal; wait until it plans.
+
+    Returns the number of statuses before that goal.
+    """
+    h.start_planner(**LONG)
+    h.send_map(map_msg(grid(RING)))
+    h.send_start(*START)
+    h.spin_for(0.05)
+    n = len(h.statuses)
+    h.send_goal(*TRAPPED)
+    assert h.spin_until(_running(h), 2.0), "the long plan did not start"
+    return n
+
+
 def test_new_goal_cancels_long_plan_latest_wins(harness):
     from rcl_interfaces.srv import GetParameters
     from terrain_planner_msgs.msg import PlannerStatus
 
     h = harness
-    h.start_planner(**LONG)
-    h.send_map(map_msg(grid(RING)))
-    h.send_start(*START)
-    h.spin_for(0.05)
-
-    n = len(h.statuses)
-    h.send_goal(*TRAPPED)                       # A: long
-    assert h.spin_until(_running(h), 2.0), "plan A did not start"
+    n = _start_long_plan(h)                     # A: long
     h.spin_for(0.3)
     assert len(h.statuses) == n, "plan A finished too early for this test"
 
@@ -70,13 +78,7 @@ def test_new_start_cancels_long_plan(harness):
     from terrain_planner_msgs.msg import PlannerStatus
 
     h = harness
-    h.start_planner(**LONG)
-    h.send_map(map_msg(grid(RING)))
-    h.send_start(*START)
-    h.spin_for(0.05)
-    n = len(h.statuses)
-    h.send_goal(*TRAPPED)
-    assert h.spin_until(_running(h), 2.0)
+    n = _start_long_plan(h)
     h.spin_for(0.1)
     h.send_start(8.5, 1.8, 1.5707963267948966)   # inside the ring: now the goal is reachable
     ok = lambda: any(s.code == PlannerStatus.SUCCESS for s in h.statuses[n:])  # noqa: E731
@@ -86,12 +88,7 @@ def test_new_start_cancels_long_plan(harness):
 
 def test_destroy_node_stops_a_running_plan(ros_context, ros_executor):
     h = Harness(ros_context, ros_executor)
-    h.start_planner(**LONG)
-    h.send_map(map_msg(grid(RING)))
-    h.send_start(*START)
-    h.spin_for(0.05)
-    h.send_goal(*TRAPPED)
-    assert h.spin_until(_running(h), 2.0)
+    _start_long_plan(h)
     worker = h.planner._worker
     started = time.monotonic()
     h.close()
