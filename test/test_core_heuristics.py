@@ -149,3 +149,16 @@ def test_a_goal_in_the_last_column_is_reachable_by_the_wavefront(name):
     h = build_heuristic(name, world, lattice, GoalRegion(9.95, 5.0, lattice.dx / 2))
     assert h.grid.centres()[0][-1] > 10.0
     assert np.isfinite(h.at(2.0, 5.0, 0.0))
+
+
+def test_the_search_cell_lookup_is_the_grid_rule():
+    """The search's fast (x, y) -> cell function floors as grids.cell_index does, and clips as cell_of."""
+    from terrain_planner.heuristics import CellGrid
+
+    grid = CellGrid((-1.3, 2.1), 0.4487989505128276, 23, 17, 8)
+    flat = grid.flat_cell_function()
+    rng = np.random.default_rng(5)
+    xs = np.concatenate([rng.uniform(-3, 12, 2000), -1.3 + np.arange(24) * grid.dx])
+    ys = np.concatenate([rng.uniform(0, 11, 2000), 2.1 + np.arange(24) * grid.dx * 0.7])
+    ix, iy = grid.cell_of(xs, ys)
+    assert [flat(float(x), float(y)) for x, y in zip(xs, ys)] == (iy * grid.nx + ix).tolist()

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from core_helpers import assert_valid, box, region, world_with
-from terrain_planner.errors import (GoalInCollision, GoalOutsideMap, InvalidInput, NoPathFound,
+from terrain_planner.errors import (GoalInCollision, GoalOutsideMap, GridTooLarge, InvalidInput, NoPathFound,
                                     PlanningCanceled, PlanningTimeout, StartInCollision, StartOutsideMap)
 from terrain_planner.grids import GridGeometry
 from terrain_planner.planner import Planner, PlannerSettings
@@ -57,13 +57,16 @@ def test_admissible_heuristic_matches_dijkstra_exactly(name):
     assert plan(world, heuristic="chebyshev").cost == plan(world, heuristic="none").cost
 
 
-@pytest.mark.parametrize("name", [
-    pytest.param(n, marks=pytest.mark.xfail(strict=True, reason="the Dubins wavefront is not a lower bound: "
-                                            "it misjudges the dip under the wall and ends 9% above Dijkstra"))
-    if n == "obstacle and mud" else n for n in sorted(WORLDS)])
-def test_default_heuristic_is_within_five_percent_of_dijkstra(name):
+#: How far above Dijkstra's cost the default heuristic may end, per world.  The Dubins wavefront is
+#: not a lower bound: under the wall of "obstacle and mud" it misjudges the dip and ends 9 % above.
+#: Upper bounds only, so a better heuristic (or the path optimisation) never fails them.
+DUBINS_BOUND = {"costly block": 1.05, "costly band": 1.05, "obstacle": 1.05, "obstacle and mud": 1.10}
+
+
+@pytest.mark.parametrize("name", sorted(WORLDS))
+def test_default_heuristic_stays_near_dijkstra(name):
     world = WORLDS[name]
-    assert plan(world).cost <= 1.05 * plan(world, heuristic="none").cost
+    assert plan(world).cost <= DUBINS_BOUND[name] * plan(world, heuristic="none").cost
 
 
 def test_detours_round_costly_terrain_when_cheaper():
@@ -92,8 +95,18 @@ def test_multiresolution_threads_a_gap_the_coarse_lattice_cannot():
     r = plan(world, start=(1, 3, 0), goal=(10, 3), max_resolution=3)
     assert r.resolution == 2
     assert [lv["found"] for lv in r.levels] == [False, True]
-    assert r.explored_states == sum(lv.get("explored", 0) for lv in r.levels) + \
-        (r.explored_states - r.levels[-1]["explored"])
+    assert [lv["outcome"] for lv in r.levels] == ["NO_PATH", "path"]
+    # The failed level keeps its own statistics: the same as a plan that stops at level 1.
+    with pytest.raises(NoPathFound) as only_one:
+        Planner(PlannerSettings(max_resolution=1)).plan(world, (1, 3, 0), (10, 3))
+    failed = r.levels[0]
+    assert failed["explored"] == only_one.value.explored_states > 0
+    assert failed["generated"] == only_one.value.generated_states > failed["explored"]
+    assert failed["cost"] is None and failed["time"] > 0
+    assert only_one.value.levels[0]["explored"] == failed["explored"]
+    assert r.explored_states == sum(lv["explored"] for lv in r.levels)
+    assert r.generated_states == sum(lv["generated"] for lv in r.levels)
+    assert r.levels[1]["explored"] > 0 and r.levels[1]["cost"] == r.cost
 
 
 def test_anytime_keeps_the_cheapest_level():
@@ -144,24 +157,30 @@ def big_world():
 def test_time_budget_raises_within_bounds(budget):
     settings = PlannerSettings(max_planning_time=budget, max_resolution=6, heuristic="none")
     world = big_world()  # building the world is not part of the plan's budget
-    started = time.monotonic()
+    cpu = time.thread_time()
     with pytest.raises(PlanningTimeout, match="time budget"):
         Planner(settings).plan(world, (1, 1, 0), (59, 1))
-    # A sanity bound in wall time on a shared machine; the 50 ms promise is checked in the planning
-    # thread's CPU time by test_properties and in wall time by make soak.
-    assert time.monotonic() - started <= budget + 0.25
+    # The budget is wall time, so the planning thread can have used no more CPU than that, however
+    # loaded the machine; the wall-clock overrun is measured by make soak.
+    assert time.thread_time() - cpu <= budget + 0.05
 
 
 def test_cancel_from_another_thread_stops_quickly():
     cancel = threading.Event()
     world = big_world()
-    timer = threading.Timer(0.1, cancel.set)
+    clock = time.pthread_getcpuclockid(threading.get_ident())
+    at_cancel = []
+
+    def cancel_now():
+        at_cancel.append(time.clock_gettime(clock))  # the planning thread's CPU time when cancelled
+        cancel.set()
+    timer = threading.Timer(0.1, cancel_now)
     timer.start()
-    started = time.monotonic()
     with pytest.raises(PlanningCanceled):
         Planner(PlannerSettings(max_planning_time=30, max_resolution=6, heuristic="none")).plan(
             world, (1, 1, 0), (59, 1), cancel=cancel)
-    assert time.monotonic() - started < 0.1 + 0.25   # far less than the 30 s budget: it stopped
+    # CPU the planning thread spent after the cancel: a budget check comes every state or wavefront pass.
+    assert time.clock_gettime(clock) - at_cancel[0] < 0.05
 
 
 BAD = [
@@ -235,7 +254,7 @@ def test_a_level_whose_grid_is_too_big_is_not_tried():
     # 60 x 60 m: level 1 has 67 x 67 x 4 = 17,956 states, level 2 four times... over this cap.
     world = big_world()
     settings = PlannerSettings(max_resolution=3, max_grid_states=20_000, heuristic="none")
-    with pytest.raises(PlanningTimeout, match="resolution 2 needs a grid of .* more than max_grid_states"):
+    with pytest.raises(GridTooLarge, match="resolution 2 needs a grid of .* more than max_grid_states"):
         Planner(settings).plan(world, (1, 1, 0), (59, 1))   # the goal is walled in: i = 1 fails
     with pytest.raises(InvalidInput, match="max_grid_states"):
         PlannerSettings(max_grid_states=0)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from terrain_planner.errors import InvalidInput
-from terrain_planner.vehicle import ACTIONS, Lattice, VehicleParams, arc_points, propagate
+from terrain_planner.vehicle import ACTIONS, Lattice, VehicleParams, arc_points
 
 TXT1 = VehicleParams(1.0, 0.33, math.pi / 6)
 
@@ -25,7 +25,7 @@ def test_txt1_radius_and_step():
 @pytest.mark.parametrize("action", ACTIONS)
 def test_quarter_turns_are_exact(action):
     rho = TXT1.min_turning_radius
-    x, y, theta = propagate(0.0, 0.0, 0.0, action, rho * math.pi / 2, rho)
+    x, y, theta = arc_points(0.0, action, rho * math.pi / 2, rho, 7)[-1]
     if action == 0:
         assert (x, y) == pytest.approx((rho * math.pi / 2, 0.0))
     else:

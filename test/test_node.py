@@ -34,7 +34,8 @@ def test_round_trip_avoids_obstacles(harness):
     h.send_terrain(terrain_msg())
     status, path = _plan(h)
 
-    assert status.code == PlannerStatus.SUCCESS and status.message == ""
+    assert status.code == PlannerStatus.SUCCESS
+    assert status.message.startswith(f"level 1: path, {status.explored_states} explored"), status.message
     assert status.header.frame_id == "map" and path.header.frame_id == "map"
     assert status.resolution >= 1 and status.heuristic == "dubins"
     assert status.explored_states > 0 and status.generated_states >= status.explored_states

@@ -130,7 +130,7 @@ def test_mask_kinds():
     mask = OccupancyGrid(np.array([[0, 50, 100, -1]], dtype=np.int8), GridGeometry(4, 1, 1.0))
     assert list(mask_cost_grid(mask, "speed_percent").costs[0]) == [1.0, 2.0, math.inf, 1.0]
     assert list(mask_cost_grid(mask, "cost").costs[0]) == [1.0, 6.0, math.inf, 1.0]
-    with pytest.raises(InvalidInput, match="terrain_mask_kind"):
+    with pytest.raises(InvalidInput, match="terrain mask kind must be one of"):
         mask_cost_grid(mask, "speed")
 
 

@@ -22,7 +22,7 @@ from terrain_planner.grids import GridGeometry
 from terrain_planner.planner import Planner, PlannerSettings
 from terrain_planner.terrain import CostGrid, TerrainModel
 from terrain_planner.validation import validate_path
-from terrain_planner.world import OccupancyGrid, World
+from terrain_planner.world import OccupancyGrid, World, path_cost as core_path_cost
 
 coord = st.floats(0.5, 11.5)
 OCC = GridGeometry(120, 100, 0.1)        # occupancy layer: 12 x 10 m at 0.1 m
@@ -137,6 +137,8 @@ def check_cost(result, world, default_cost=1.0):
     sampled path being shorter than its arcs (by (5 cm / rho)^2 / 24 < 0.04 %)."""
     recomputed, jumps = path_cost(world, default_cost, result.path)
     assert math.isfinite(result.cost) and result.cost >= result.length - 1e-6
+    # The core's own path_cost (the planner's terrain code) agrees with this independent one.
+    assert abs(core_path_cost(world, result.path) - recomputed) <= 1e-3 * recomputed + 0.05 * jumps + 1e-6
     assert abs(result.cost - recomputed) <= 1e-3 * result.cost + 0.05 * jumps + 1e-6, (result.cost, recomputed)
 
 
@@ -165,7 +167,7 @@ def test_paths_on_occupancy_and_cost_grids_are_valid(case, heuristic):
     result, s = _plan(world, start, goal, heuristic)
     if isinstance(result, type):
         return
-    problems = validate_path(result.path, start, goal, result.step / 2, s.vehicle.min_turning_radius, world,
+    problems = validate_path(result.path, start, goal, result.goal_half_width, s.vehicle.min_turning_radius, world,
                              allow_unknown=allow_unknown)
     assert not problems, "\n".join(f"{v.kind} @{v.index}: {v.detail}" for v in problems)
     check_cost(result, world, default_cost)

@@ -331,7 +331,7 @@ def test_every_path_is_clear_of_the_original_map(planned, key):
     world, allow_unknown = original_world(map_name, case.scenario.raw["map"]["allow_unknown"])
     s = case.scenario.settings
     for result in (case.masked, case.blind):
-        half = s.goal_tolerance if s.goal_tolerance > 0 else result.step / 2
+        half = result.goal_half_width
         problems = validate_path(result.path, case.query.start, case.query.goal, half,
                                  s.vehicle.min_turning_radius, world, allow_unknown=allow_unknown)
         assert not problems, "\n".join(f"{v.kind} @{v.index}: {v.detail}" for v in problems)

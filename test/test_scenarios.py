@@ -39,7 +39,7 @@ def test_scenario_plans_and_meets_its_expectations(path):
     scenario = load_scenario(path)
     result = Planner(scenario.settings).plan(scenario.world, scenario.start, scenario.goal)
     assert_valid(result, scenario.world, scenario.start, scenario.goal, scenario.settings)
-    expect = scenario.raw.get("expect", {})
+    expect = scenario.queries[0].expect
     if "length_m" in expect:
         assert result.length == pytest.approx(expect["length_m"], abs=1e-3)
     if "resolution" in expect:
@@ -76,6 +76,11 @@ def test_soft_area_is_crossed_and_hard_one_avoided():
     ({"start": [1, 1, 0], "goal": [2, 2], "bounds": [0, 0, 5, 5], "planner": {"heuristc": "dubins"}}, "unknown key"),
     ({"start": [1, "x", 0], "goal": [2, 2], "bounds": [0, 0, 5, 5]}, "numbers"),
     ({"start": [1, 1, 0], "goal": [2, 2], "bounds": [0, 0, 5, 5], "colour": "red"}, "unknown scenario keys"),
+    ({"start": [1, 1, 0], "goal": [2, 2], "bounds": [0, 0, 5, 5], "expect": {"lenght_m": 3.0}},
+     "unknown expect keys lenght_m"),
+    ({"start": [1, 1, 0], "goal": [2, 2], "bounds": [0, 0, 5, 5],
+      "queries": [{"name": "q", "start": [1, 1, 0], "goal": [3, 3], "expect": {"avoid": "mud"}}]},
+     "query 'q': unknown expect keys avoid"),
 ])
 def test_bad_scenarios_name_the_problem(data, needle):
     with pytest.raises(InvalidInput, match=needle):

@@ -96,7 +96,7 @@ def test_planner_paths_are_valid_on_polygons_occupancy_and_cost_grids():
     world = World((0, 0, 12, 10), [box(2.5, 3.0, 3.5, 5.0)], OccupancyGrid(data, geometry), terrain=terrain)
     settings = PlannerSettings(max_resolution=3)
     result = Planner(settings).plan(world, START, GOAL)
-    assert validate_path(result.path, START, GOAL, result.step / 2, RHO, world) == []
+    assert validate_path(result.path, START, GOAL, result.goal_half_width, RHO, world) == []
     # It had to go round the wall through the 1 m gap between the wall and the impassable cells.
     assert result.path[:, 1].max() > 6.0
 

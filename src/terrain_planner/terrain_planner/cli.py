@@ -16,7 +16,8 @@ from pathlib import Path
 
 from .errors import InvalidInput, PlannerError
 from .heuristics import HEURISTICS
-from .planner import Planner, PlanResult
+from .planner import Planner, PlanResult, describe_levels
+from .search import COST_MODELS
 from .scenario import Scenario, load_scenario
 
 #: The scenarios of the paper's section IV, in its order.
@@ -30,7 +31,7 @@ def result_json(result: PlanResult | None, scenario: Scenario, error: PlannerErr
     if result is None:
         return {"found": False, "status": error.status, "message": str(error), "scenario": scenario.name,
                 "heuristic": s.heuristic, "explored_states": error.explored_states,
-                "generated_states": error.generated_states, "resolution": 0, "length_m": None,
+                "generated_states": error.generated_states, "levels": error.levels, "resolution": 0, "length_m": None,
                 "travel_time_s": None, "cost": None, "path": [], "states": []}
     return {
         "found": True, "status": "SUCCESS", "message": "path found", "scenario": scenario.name,
@@ -77,12 +78,15 @@ def cmd_plan(args) -> int:
         error = exc
     if args.plot:
         from .plotting import plot_plan
-        plot_plan(args.plot, scenario.world, scenario.start, scenario.goal, result,
+        half = result.goal_half_width if result is not None else scenario.settings.goal_half_width()
+        plot_plan(args.plot, scenario.world, scenario.start, scenario.goal, result, goal_half_width=half,
                   title=f"{scenario.name} ({scenario.settings.heuristic})")
     if args.json:
         print(json.dumps(result_json(result, scenario, error)))
     elif result is None:
         print(f"{scenario.name}: {error.status}: {error}")
+        if error.levels:
+            print(f"  {describe_levels(error.levels)}")
     else:
         print(f"{scenario.name}{' / ' + args.query if args.query else ''}: path found with {result.heuristic} "
               f"heuristic at resolution {result.resolution}")
@@ -90,6 +94,7 @@ def cmd_plan(args) -> int:
         print(f"  explored {result.explored_states} states, generated {result.generated_states}, "
               f"planning {result.planning_time * 1000:.1f} ms (heuristic {result.heuristic_time * 1000:.1f} ms, "
               f"search {result.search_time * 1000:.1f} ms)")
+        print(f"  {describe_levels(result.levels)}")
         if args.plot:
             print(f"  picture: {args.plot}")
     return 0 if result is not None else 1
@@ -106,7 +111,7 @@ def cmd_reproduce(args) -> int:
         base = load_scenario(scenario_dir / f"{name}.yaml")
         paper = base.raw.get("paper", {})
         heuristics = ("manhattan", "dubins", "reeds_shepp", "none") if name.startswith("exp1") else ("dubins", "none")
-        for cost_model in ("integral", "paper_eq5"):
+        for cost_model in COST_MODELS:
             for heuristic in heuristics:
                 scenario = base.with_settings(heuristic=heuristic, cost_model=cost_model)
                 try:
@@ -121,13 +126,13 @@ def cmd_reproduce(args) -> int:
                 steps = len(r.actions)
                 paper_states = paper.get("explored_states_dijkstra" if heuristic == "none" else "explored_states", "")
                 rows.append(
-                    f"| {name} | {heuristic} | {cost_model} | {r.length:.2f} | {(steps - 1) * r.step:.2f} | "
+                    f"| {name} | {heuristic} | {cost_model} | {r.length:.2f} | {r.times[max(steps - 1, 0)]:.2f} | "
                     f"{r.cost:.2f} | {r.explored_states} | {r.generated_states} | "
                     f"{paper.get('length_m', '')} / {paper.get('time_s', '')} | {paper_states} |")
     header = [
         "# Reproduction of Drews, Macharet and Campos, section IV",
         "",
-        "Ours: length [m]; time [s] as the paper counts it, (steps - 1) * dt (see ../shared/seeds/NOTES.md);",
+        "Ours: length [m]; time [s] as the paper counts it, (steps - 1) * dt (README, \"Reproduce the paper\");",
         "cost = integral of the normalised terrain cost [m]; explored = states taken from the open list;",
         "generated = states put on it (the start included), which is what the paper's 'explored states'",
         "counts (31 = 1 + 3 x 10 in the open case). Paper: length / time and its explored-state figure.",
@@ -162,7 +167,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("scenario", help="scenario YAML file")
     plan.add_argument("--heuristic", choices=HEURISTICS, help="none = Dijkstra baseline")
     plan.add_argument("--max-resolution", type=int, help="highest resolution level i")
-    plan.add_argument("--cost-model", choices=("integral", "paper_eq5"))
+    plan.add_argument("--cost-model", choices=COST_MODELS)
     plan.add_argument("--anytime", action="store_true", help="keep refining while time lasts")
     plan.add_argument("--query", metavar="NAME", help="plan the scenario's query NAME instead of its main pair")
     plan.add_argument("--json", action="store_true", help="print one JSON object")

@@ -38,7 +38,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from .errors import InvalidInput, PlannerError
 from .grids import GridGeometry, Raster
-from .maps import cost_mask_costs, speed_mask_costs
+from .maps import MASK_KINDS, mask_costs
+from .planner import describe_levels
 from .terrain import CostGrid, TerrainModel, TerrainRegion, make_polygon
 from .world import OccupancyGrid
 
@@ -48,8 +49,8 @@ DEFAULT_MAX_CELLS = 50_000_000
 QUATERNION_NORM_TOLERANCE = 1e-3
 #: Largest rotation of a grid origin still read as unrotated [rad].
 ORIGIN_ROTATION_TOLERANCE = 1e-6
-#: Terrain-mask interpretations (the ``terrain_mask_kind`` parameter).
-MASK_KINDS = ("speed_percent", "cost")
+#: Terrain-mask interpretations (the ``terrain_mask_kind`` parameter), from :mod:`.maps`.
+MASK_KINDS = tuple(MASK_KINDS)
 
 _UINT32_MAX = 2 ** 32 - 1
 
@@ -271,10 +272,7 @@ def mask_cost_grid(grid: OccupancyGrid, kind: str) -> CostGrid:
     InvalidInput
         Unknown kind.
     """
-    if kind not in MASK_KINDS:
-        raise InvalidInput(f"terrain_mask_kind must be one of {', '.join(MASK_KINDS)}, got {kind!r}")
-    convert = speed_mask_costs if kind == "speed_percent" else cost_mask_costs
-    return CostGrid(convert(grid.data), grid.geometry)
+    return CostGrid(mask_costs(grid.data, kind), grid.geometry)
 
 
 # --------------------------------------------------------------------------- terrain
@@ -556,6 +554,11 @@ def status_from_result(result, heuristic: str, frame_id: str, stamp, message: st
         travel_time=float(result.travel_time), heuristic=str(result.heuristic or heuristic))
 
 
+#: Code -> name of every PlannerStatus constant, read from the message definition itself.
+STATUS_NAMES = {getattr(PlannerStatus, name): name for name in dir(PlannerStatus)
+                if name.isupper() and isinstance(getattr(PlannerStatus, name), int)}
+
+
 def status_code(exc: BaseException) -> int:
     """The ``PlannerStatus`` code of an exception.
 
@@ -586,6 +589,9 @@ def status_from_error(exc: BaseException, heuristic: str, frame_id: str, stamp,
         Put before the exception text, e.g. ``"map rejected: "``.
     """
     text = str(exc) if isinstance(exc, PlannerError) else f"unexpected {type(exc).__name__}: {exc}"
+    levels = getattr(exc, "levels", None)
+    if levels:
+        text += f" ({describe_levels(levels)})"
     return PlannerStatus(
         header=_header(frame_id, stamp), code=status_code(exc), message=prefix + text,
         explored_states=_count(getattr(exc, "explored_states", 0)),

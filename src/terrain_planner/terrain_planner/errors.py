@@ -20,6 +20,8 @@ class PlannerError(Exception):
         self.explored_states = explored_states
         #: States pushed onto the open list before the error, over all levels.
         self.generated_states = generated_states
+        #: Per-level statistics of the levels tried before the error (see ``PlanResult.levels``).
+        self.levels: list[dict] = []
 
 
 class InvalidInput(PlannerError, ValueError):
@@ -47,7 +49,7 @@ class StartInCollision(PlannerError):
 
 
 class GoalInCollision(PlannerError):
-    """The whole goal region is inside obstacles or impassable terrain."""
+    """The goal position (the centre of the goal region) is inside an obstacle or impassable terrain."""
 
     status = "GOAL_IN_COLLISION"
 
@@ -62,6 +64,12 @@ class PlanningTimeout(PlannerError):
     """The time or expansion budget ran out before a path was found."""
 
     status = "TIMEOUT"
+
+
+class GridTooLarge(PlannerError):
+    """The next resolution level's (x, y, theta) grid would exceed ``max_grid_states``: a memory limit."""
+
+    status = "GRID_TOO_LARGE"
 
 
 class PlanningCanceled(PlannerError):

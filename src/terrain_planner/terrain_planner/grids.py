@@ -17,6 +17,18 @@ import numpy as np
 from .errors import InvalidInput
 
 
+# World-to-cell indexing lives here and only here: floor((value - origin) / cell).  Python's
+# ``a // b`` can differ from it by one cell near edges, which once let a state skip its sweep.
+def cell_index(value: float, origin: float, cell: float) -> int:
+    """Index of the cell of edge ``cell`` [m] holding a coordinate ``value`` [m] (may be out of range)."""
+    return math.floor((value - origin) / cell)
+
+
+def cell_indices(values, origin: float, cell: float) -> np.ndarray:
+    """:func:`cell_index` of an array of coordinates [m], as int64."""
+    return np.floor((np.asarray(values, dtype=float) - origin) / cell).astype(np.int64)
+
+
 @dataclass(frozen=True)
 class GridGeometry:
     """Where a raster lies in the world.
@@ -53,9 +65,14 @@ class GridGeometry:
 
     def cell_of(self, xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Column and row of world points (may lie outside the grid)."""
-        col = np.floor((np.asarray(xs) - self.origin[0]) / self.resolution).astype(np.int64)
-        row = np.floor((np.asarray(ys) - self.origin[1]) / self.resolution).astype(np.int64)
-        return col, row
+        return (cell_indices(xs, self.origin[0], self.resolution),
+                cell_indices(ys, self.origin[1], self.resolution))
+
+    def check_shape(self, values, what: str) -> None:
+        """Raise InvalidInput unless ``values`` is (height, width) [cells]."""
+        shape = np.shape(values)
+        if shape != (self.height, self.width):
+            raise InvalidInput(f"{what} has shape {shape}, expected (height, width) = ({self.height}, {self.width})")
 
 
 class Raster:
@@ -72,10 +89,7 @@ class Raster:
     """
 
     def __init__(self, values: np.ndarray, geometry: GridGeometry, outside) -> None:
-        if values.shape != (geometry.height, geometry.width):
-            raise InvalidInput(
-                f"grid data has shape {values.shape}, expected (height, width) = "
-                f"({geometry.height}, {geometry.width})")
+        geometry.check_shape(values, "grid data")
         self.geometry = geometry
         self.values = values
         self.outside = outside
@@ -161,8 +175,8 @@ class CoarseMask:
     def _span(self, lo: np.ndarray, hi: np.ndarray, axis: int) -> tuple[np.ndarray, np.ndarray]:
         """Coarse index range [first, last] covering closed intervals [lo, hi] [m]."""
         n = self.nx if axis == 0 else self.ny
-        first = np.floor((lo - self.origin[axis]) / self.cell).astype(np.int64)
-        last = np.floor((hi - self.origin[axis]) / self.cell).astype(np.int64)
+        first = cell_indices(lo, self.origin[axis], self.cell)
+        last = cell_indices(hi, self.origin[axis], self.cell)
         return np.clip(first, 0, n - 1), np.clip(last, 0, n - 1)
 
     def mark_boxes(self, x0, y0, x1, y1) -> None:
@@ -211,8 +225,8 @@ class CoarseMask:
         if line.is_empty:
             return
         pts = shapely.get_coordinates(shapely.segmentize(line, self.cell / 2))
-        col = np.floor((pts[:, 0] - self.origin[0]) / self.cell).astype(np.int64)
-        row = np.floor((pts[:, 1] - self.origin[1]) / self.cell).astype(np.int64)
+        col = cell_indices(pts[:, 0], self.origin[0], self.cell)
+        row = cell_indices(pts[:, 1], self.origin[1], self.cell)
         for dr in (-1, 0, 1):
             for dc in (-1, 0, 1):
                 self.marked[np.clip(row + dr, 0, self.ny - 1), np.clip(col + dc, 0, self.nx - 1)] = True
@@ -272,8 +286,8 @@ class CoarseLookup:
 
     def index(self, x: float, y: float) -> int:
         """Row-major index of the cell holding a point [m], or -1 outside the grid."""
-        col = math.floor((x - self.origin[0]) / self.cell)
-        row = math.floor((y - self.origin[1]) / self.cell)
+        col = cell_index(x, self.origin[0], self.cell)
+        row = cell_index(y, self.origin[1], self.cell)
         return row * self.nx + col if 0 <= col < self.nx and 0 <= row < self.ny else -1
 
 
@@ -296,8 +310,8 @@ class ClearMap(CoarseLookup):
 
     def clear_at(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
         """:meth:`is_clear` of many points [m] at once (same flooring, False outside)."""
-        col = np.floor((np.asarray(xs) - self.origin[0]) / self.cell).astype(np.int64)
-        row = np.floor((np.asarray(ys) - self.origin[1]) / self.cell).astype(np.int64)
+        col = cell_indices(xs, self.origin[0], self.cell)
+        row = cell_indices(ys, self.origin[1], self.cell)
         inside = (col >= 0) & (col < self.nx) & (row >= 0) & (row < self.ny)
         flags = np.frombuffer(self.flags, dtype=np.uint8)
         out = np.zeros(np.shape(col), dtype=bool)

@@ -36,6 +36,7 @@ from typing import Callable
 import numpy as np
 
 from .errors import InvalidInput
+from .grids import cell_index, cell_indices
 from .vehicle import ACTIONS, Lattice, arc_points
 from .world import World
 
@@ -83,10 +84,27 @@ class CellGrid:
                 self.origin[1] + (np.arange(self.ny) + 0.5) * self.dx)
 
     def cell_of(self, x, y):
-        """Column and row of a position (clipped into the grid)."""
-        ix = np.clip(np.floor((np.asarray(x) - self.origin[0]) / self.dx).astype(np.int64), 0, self.nx - 1)
-        iy = np.clip(np.floor((np.asarray(y) - self.origin[1]) / self.dx).astype(np.int64), 0, self.ny - 1)
+        """Column and row of positions [m] (clipped into the grid)."""
+        ix = np.clip(cell_indices(x, self.origin[0], self.dx), 0, self.nx - 1)
+        iy = np.clip(cell_indices(y, self.origin[1], self.dx), 0, self.ny - 1)
         return ix, iy
+
+    def flat_cell_function(self):
+        """A fast ``f(x, y) -> row-major cell`` for one position [m], clipped as :meth:`cell_of` (the search's call).
+
+        The rule is :func:`.grids.cell_index`, written out here with the grid's numbers bound, because the
+        search calls it four times per expanded state.
+        """
+        x0, y0 = self.origin
+        dx, nx, ny = self.dx, self.nx, self.ny
+        floor = math.floor
+
+        def flat_cell(x: float, y: float) -> int:
+            ix = floor((x - x0) / dx)
+            iy = floor((y - y0) / dx)
+            return (iy if 0 <= iy < ny else (0 if iy < 0 else ny - 1)) * nx + \
+                (ix if 0 <= ix < nx else (0 if ix < 0 else nx - 1))
+        return flat_cell
 
     def heading_layer(self, theta):
         """Nearest heading layer of a heading [rad]."""
@@ -144,7 +162,7 @@ class GoalRegion:
             hi = math.floor((centre + self.half_width - origin) / grid.dx - 0.5)
             lo, hi = max(lo, 0), min(hi, n - 1)
             if lo > hi:
-                lo = hi = min(max(int((centre - origin) // grid.dx), 0), n - 1)
+                lo = hi = min(max(cell_index(centre, origin, grid.dx), 0), n - 1)
             return slice(lo, hi + 1)
         return (axis(self.y, grid.origin[1], grid.ny), axis(self.x, grid.origin[0], grid.nx))
 

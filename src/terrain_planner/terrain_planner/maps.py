@@ -379,3 +379,22 @@ def cost_mask_costs(values: np.ndarray) -> np.ndarray:
         Costs of the same shape, in 1..10.9 or +inf [dimensionless].
     """
     return _by_table(values, _cost_cost)
+
+
+#: How a terrain mask's values read, and the rule of each (the node's ``terrain_mask_kind``,
+#: a scenario's ``terrain_mask.kind``).
+MASK_KINDS = {"speed_percent": speed_mask_costs, "cost": cost_mask_costs}
+
+
+def mask_costs(values: np.ndarray, kind: str) -> np.ndarray:
+    """Terrain costs of mask values read as ``kind`` (a key of :data:`MASK_KINDS`).
+
+    Raises
+    ------
+    InvalidInput
+        Unknown kind.
+    """
+    rule = MASK_KINDS.get(kind)
+    if rule is None:
+        raise InvalidInput(f"terrain mask kind must be one of {', '.join(MASK_KINDS)}, got {kind!r}")
+    return rule(values)

@@ -53,9 +53,9 @@ from visualization_msgs.msg import MarkerArray
 
 from . import conversions as conv
 from .errors import InvalidInput, PlannerError, PlanningCanceled
-from .planner import Planner, PlannerSettings, PlanResult
-from .vehicle import Lattice, VehicleParams
-from .world import World
+from .planner import Planner, PlannerSettings, PlanResult, describe_levels
+from .vehicle import VehicleParams
+from .world import World, check_map_options
 
 
 # --------------------------------------------------------------------------- parameters
@@ -174,12 +174,7 @@ def map_options_from_parameters(values: dict) -> MapOptions:
     kind = str(values["terrain_mask_kind"])
     if kind not in conv.MASK_KINDS:
         raise InvalidInput(f"terrain_mask_kind must be one of {', '.join(conv.MASK_KINDS)}, got {kind!r}")
-    radius = float(values["inflation_radius"])
-    if not (math.isfinite(radius) and radius >= 0):
-        raise InvalidInput(f"inflation_radius must be a finite number >= 0 m, got {radius}")
-    threshold = int(values["occupied_threshold"])
-    if not 1 <= threshold <= 100:
-        raise InvalidInput(f"occupied_threshold must be in 1..100, got {threshold}")
+    threshold, radius = check_map_options(values["occupied_threshold"], values["inflation_radius"])
     return MapOptions(threshold, bool(values["allow_unknown"]), radius, kind, int(values["max_map_cells"]))
 
 
@@ -602,7 +597,7 @@ class PlannerNode(Node):
     def _execute(self, request: PlanRequest, cancel: threading.Event, inputs: _Inputs) -> None:
         s = inputs.settings
         frame = inputs.map_frame or ""
-        first_half = s.goal_tolerance if s.goal_tolerance > 0 else Lattice(s.vehicle, 1).dx / 2
+        first_half = s.goal_half_width()
         self.get_logger().info(
             f"request #{request.seq}: planning with {s.heuristic}, levels 1..{s.max_resolution}"
             f"{' (anytime)' if s.anytime else ''}, budget {s.max_planning_time} s / {s.max_iterations} states")
@@ -627,10 +622,10 @@ class PlannerNode(Node):
                         None, request.start, request.goal, first_half, frame, stamp, 0))
             self._publish_status(status)
             return
-        half = s.goal_tolerance if s.goal_tolerance > 0 else result.step / 2
-        levels = ", ".join(f"{lv['level']}:{'found' if lv['found'] else 'none'}" for lv in result.levels)
+        half = result.goal_half_width
+        levels = describe_levels(result.levels)
         self.get_logger().info(
-            f"request #{request.seq}: SUCCESS at resolution {result.resolution} (levels {levels}): "
+            f"request #{request.seq}: SUCCESS at resolution {result.resolution} ({levels}): "
             f"length {result.length:.3f} m, cost {result.cost:.3f}, travel time {result.travel_time:.3f} s, "
             f"explored {result.explored_states}, generated {result.generated_states}, "
             f"{result.planning_time:.3f} s (heuristics {result.heuristic_time:.3f} s)")
@@ -640,7 +635,7 @@ class PlannerNode(Node):
         if inputs.publish_explored:
             self._publish(self._markers_pub, conv.markers_to_msg(
                 result, request.start, request.goal, half, frame, stamp, inputs.max_markers))
-        self._publish_status(conv.status_from_result(result, s.heuristic, frame, stamp))
+        self._publish_status(conv.status_from_result(result, s.heuristic, frame, stamp, message=levels))
 
     def _publish(self, publisher, msg) -> None:
         try:
@@ -664,11 +659,7 @@ class PlannerNode(Node):
 
 
 def _code_name(code: int) -> str:
-    for name in ("SUCCESS", "NO_PATH", "START_IN_COLLISION", "GOAL_IN_COLLISION", "START_OUTSIDE_MAP",
-                 "GOAL_OUTSIDE_MAP", "INVALID_INPUT", "TIMEOUT", "NO_MAP", "CANCELED"):
-        if getattr(PlannerStatus, name) == code:
-            return name
-    return str(code)
+    return conv.STATUS_NAMES.get(code, str(code))
 
 
 def run_node(make_node, refusal: str, refused_code: int) -> int:

@@ -11,12 +11,13 @@ path found.  Heuristics depend only on the world, the goal and the level, so a
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import (GoalInCollision, GoalOutsideMap, InvalidInput, NoPathFound, PlannerError,
-                     PlanningTimeout, StartInCollision, StartOutsideMap)
+from .errors import (GoalInCollision, GoalOutsideMap, GridTooLarge, InvalidInput, NoPathFound, PlannerError,
+                     StartInCollision, StartOutsideMap)
 from .heuristics import HEURISTICS, CellGrid, GoalRegion, Heuristic, build_heuristic
 from .search import COST_MODELS, Budget, astar
 from .vehicle import Lattice, VehicleParams, arc_points, wrap_angle
@@ -102,6 +103,13 @@ class PlannerSettings:
         if self.goal_heading_tolerance > math.pi:
             raise InvalidInput(f"goal_heading_tolerance must be <= pi rad, got {self.goal_heading_tolerance}")
 
+    def goal_half_width(self, level: int = 1) -> float:
+        """Half-width of the square goal region at a resolution level [m]: ``goal_tolerance``, or
+        half a lattice cell (dx / 2) when it is 0."""
+        if self.goal_tolerance > 0:
+            return self.goal_tolerance
+        return Lattice(self.vehicle, level).dx / 2
+
 
 @dataclass
 class PlanResult:
@@ -130,8 +138,11 @@ class PlanResult:
     explored_states, generated_states : int
         Over every level tried.
     levels : list of dict
-        Per level: ``level``, ``found``, ``explored``, ``generated``,
-        ``heuristic_time`` [s], ``search_time`` [s], ``cost``.
+        Every level tried, in order, found or not: ``level``, ``found``,
+        ``explored``, ``generated`` (states at that level), ``heuristic_time``
+        [s] (0 when cached), ``search_time`` [s], ``time`` [s] (the level's
+        wall time), ``cost`` (None without a path) and ``outcome`` (``path``,
+        ``NO_PATH`` or the status that stopped it).
     tree : numpy.ndarray
         (G, 4) parent state and action of every generated state, for drawing
         the explored arcs (level that produced the path).
@@ -139,6 +150,10 @@ class PlanResult:
         [s], over all levels.
     step : float
         Arc length of one action at ``resolution`` [m].
+    rho : float
+        Minimum turning radius [m].
+    goal_half_width : float
+        Half-width of the goal square the path was accepted in [m].
     """
 
     states: np.ndarray
@@ -159,6 +174,7 @@ class PlanResult:
     planning_time: float = 0.0
     step: float = 0.0
     rho: float = 0.0
+    goal_half_width: float = 0.0
 
     def explored_arcs(self, samples: int = 6) -> np.ndarray:
         """Every generated action as a polyline, (G, samples + 1, 2) [m]."""
@@ -201,7 +217,7 @@ class Planner:
     def goal_region(self, goal, lattice: Lattice) -> GoalRegion:
         """The goal region of one level for a goal (x, y[, theta])."""
         s = self.settings
-        half = s.goal_tolerance if s.goal_tolerance > 0 else lattice.dx / 2
+        half = s.goal_half_width(lattice.level)
         heading = float(goal[2]) if s.goal_heading and len(goal) > 2 else None
         if s.goal_heading and heading is None:
             raise InvalidInput("goal_heading is set but the goal has no heading")
@@ -243,43 +259,50 @@ class Planner:
         for level in range(1, s.max_resolution + 1):
             lattice = Lattice(s.vehicle, level, heading_offset=start[2], sample_spacing=spacing)
             region = self.goal_region(goal, lattice)
+            stats = {"level": level, "found": False, "explored": 0, "generated": 0, "heuristic_time": 0.0,
+                     "search_time": 0.0, "time": 0.0, "cost": None, "outcome": "NO_PATH"}
+            before = (budget.expansions, budget.generated, time.perf_counter())
+            levels.append(stats)
             try:
                 states = CellGrid.for_world(world, lattice).size
                 if states > s.max_grid_states:
                     # A memory budget: refining further would need more than the robot should give.
-                    raise PlanningTimeout(
+                    raise GridTooLarge(
                         f"resolution {level} needs a grid of {states} states, more than max_grid_states "
                         f"({s.max_grid_states}); lower max_resolution, or raise max_grid_states if memory "
-                        "allows (about 50 bytes a state)",
-                        explored_states=budget.expansions, generated_states=budget.generated)
+                        "allows (about 50 bytes a state)")
                 heuristic = self._cache.get(level)
                 if heuristic is None:
                     heuristic = build_heuristic(s.heuristic, world, lattice, region, budget.check)
                     self._cache[level] = heuristic
+                    stats["heuristic_time"] = heuristic.build_time
                     total_heur += heuristic.build_time
                 outcome = astar(world, lattice, region, heuristic, start, budget, s.cost_model)
-            except NoPathFound as exc:
-                levels.append({"level": level, "found": False})
-                last_error = exc
-                continue
             except PlannerError as exc:
+                _close_level(stats, before, budget)
+                stats["outcome"] = exc.status
+                if isinstance(exc, NoPathFound):
+                    last_error = exc
+                    continue
                 if best is None:
                     exc.explored_states, exc.generated_states = budget.expansions, budget.generated
+                    exc.levels = levels
                     raise
                 break  # anytime: the budget ended a refinement; keep the best so far
+            _close_level(stats, before, budget)
             total_search += outcome.search_time
-            levels.append({"level": level, "found": True, "explored": outcome.explored,
-                           "generated": outcome.generated, "heuristic_time": heuristic.build_time,
-                           "search_time": outcome.search_time, "cost": outcome.cost})
+            stats.update(found=True, search_time=outcome.search_time, cost=outcome.cost, outcome="path")
             if best is None or outcome.cost < best[0].cost - 1e-9:
                 best = (outcome, lattice)
             if not s.anytime:
                 break
         if best is None:
-            raise NoPathFound(
+            error = NoPathFound(
                 f"no path up to resolution {s.max_resolution}: {last_error}; the goal may be "
                 f"unreachable for a car with turning radius {s.vehicle.min_turning_radius:.3f} m",
                 explored_states=budget.expansions, generated_states=budget.generated)
+            error.levels = levels
+            raise error
         outcome, lattice = best
         rho = s.vehicle.min_turning_radius
         states = outcome.states.copy()
@@ -294,7 +317,21 @@ class Planner:
             resolution=lattice.level, heuristic=s.heuristic,
             explored_states=budget.expansions, generated_states=budget.generated,
             levels=levels, tree=outcome.tree, heuristic_time=total_heur,
-            search_time=total_search, planning_time=budget.elapsed(), step=lattice.step, rho=rho)
+            search_time=total_search, planning_time=budget.elapsed(), step=lattice.step, rho=rho,
+            goal_half_width=s.goal_half_width(lattice.level))
+
+
+def _close_level(stats: dict, before: tuple, budget: Budget) -> None:
+    """Fill a level's counts and wall time from the budget's counters since ``before``."""
+    explored, generated, started = before
+    stats.update(explored=budget.expansions - explored, generated=budget.generated - generated,
+                 time=time.perf_counter() - started)
+
+
+def describe_levels(levels: list) -> str:
+    """One line on what each level found, e.g. ``level 1: NO_PATH, 268 explored, 301 generated, 0.012 s``."""
+    return "; ".join(f"level {lv['level']}: {lv['outcome']}, {lv['explored']} explored, "
+                     f"{lv['generated']} generated, {lv['time']:.3f} s" for lv in levels)
 
 
 def _pose(values, what: str, min_len: int) -> tuple[float, ...]:

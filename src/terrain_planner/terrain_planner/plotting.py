@@ -31,7 +31,8 @@ def plot_plan(path, world, start, goal, result=None, goal_half_width=None, title
         (x [m], y [m], ...).
     result : PlanResult, optional
     goal_half_width : float, optional
-        Goal region half-width [m]; defaults to half a step of the result.
+        Goal region half-width [m]; defaults to the result's (without a result,
+        to the default settings' at level 1).
     title : str, optional
     max_arcs : int
         Most explored arcs drawn (an even subsample beyond).
@@ -54,7 +55,11 @@ def plot_plan(path, world, start, goal, result=None, goal_half_width=None, title
         ax.plot(result.path[:, 0], result.path[:, 1], color="goldenrod", lw=1.0, zorder=4)
         ax.scatter(result.states[:, 0], result.states[:, 1], marker="s", s=22, c="yellow",
                    edgecolors="black", linewidths=0.4, zorder=5)
-    half = goal_half_width if goal_half_width is not None else (result.step / 2 if result else 0.25)
+    if goal_half_width is not None:
+        half = goal_half_width
+    else:
+        from .planner import PlannerSettings
+        half = result.goal_half_width if result is not None else PlannerSettings().goal_half_width()
     ax.add_patch(Rectangle((goal[0] - half, goal[1] - half), 2 * half, 2 * half, fill=False,
                            edgecolor="green", lw=2, zorder=6))
     x, y, theta = start[:3]

@@ -32,10 +32,11 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from .errors import InvalidInput
-from .maps import cost_mask_costs, load_map, speed_mask_costs
+from .maps import load_map, mask_costs
 from .planner import PlannerSettings
 from .terrain import CostGrid, TerrainModel, TerrainRegion, make_polygon
 from .vehicle import VehicleParams
@@ -44,8 +45,18 @@ from .world import World
 _TOP_KEYS = {"name", "description", "bounds", "vehicle", "start", "goal", "default_cost", "obstacles",
              "terrain", "occupancy", "terrain_mask", "map", "planner", "paper", "expect", "queries"}
 _MAP_KEYS = {"occupied_threshold", "allow_unknown", "inflation_radius"}
-_MASK_KINDS = ("speed_percent", "cost")
 _QUERY_KEYS = {"name", "start", "goal", "expect"}
+#: What a scenario's (or query's) ``expect`` may say; the scenario tests check each.
+EXPECT_KEYS = {
+    "length_m": "path length [m], to 1 mm",
+    "resolution": "the level i that finds the path",
+    "side": "top or bottom: which side of the map's middle the path swings to",
+    "avoids": "label of a terrain region the path must not enter",
+    "crosses": "label of a terrain region the path must enter",
+    "same_path_as": "another scenario whose path has the same length",
+    "avoids_slow": "[xmin, ymin, xmax, ymax] box of a slow zone the path must keep out of [m]",
+    "crosses_slow": "[xmin, ymin, xmax, ymax] box of a slow zone the path must cross [m]",
+}
 
 
 @dataclass(frozen=True)
@@ -61,7 +72,8 @@ class Query:
     goal : tuple of float
         (x [m], y [m]) or (x, y, theta [rad]).
     expect : dict
-        The query's ``expect`` entry (empty when absent).
+        The query's ``expect`` entry (empty when absent), keys from
+        :data:`EXPECT_KEYS`.
     """
 
     name: str
@@ -203,16 +215,26 @@ def load_cost_mask(spec, base: Path) -> CostGrid:
     if not isinstance(spec, dict) or "map" not in spec:
         raise InvalidInput(f"terrain_mask must be {{map: PATH, kind: speed_percent|cost}}, got {spec!r}")
     kind = spec.get("kind", "speed_percent")
-    if kind not in _MASK_KINDS:
-        raise InvalidInput(f"terrain_mask.kind must be one of {', '.join(_MASK_KINDS)}, got {kind!r}")
+    mask_costs(np.zeros(0, dtype=np.int8), kind)  # an unknown kind fails before the map is read
     grid = load_map(base / spec["map"]).grid
-    convert = speed_mask_costs if kind == "speed_percent" else cost_mask_costs
-    return CostGrid(convert(grid.data), grid.geometry)
+    return CostGrid(mask_costs(grid.data, kind), grid.geometry)
+
+
+def _expect(value, what: str) -> dict:
+    """A checked ``expect`` mapping: a misspelt key fails here instead of being checked by nobody."""
+    value = value or {}
+    if not isinstance(value, dict):
+        raise InvalidInput(f"{what}: expect must be a mapping, got {value!r}")
+    unknown = set(value) - set(EXPECT_KEYS)
+    if unknown:
+        raise InvalidInput(f"{what}: unknown expect keys {', '.join(sorted(map(str, unknown)))}; known: "
+                           f"{', '.join(sorted(EXPECT_KEYS))}")
+    return value
 
 
 def _queries(data: dict, start: tuple, goal: tuple) -> tuple:
     """The scenario's queries: the top-level pair as ``main``, then the ``queries`` list."""
-    out = [Query("main", start, goal, data.get("expect") or {})]
+    out = [Query("main", start, goal, _expect(data.get("expect"), "scenario"))]
     extra = data.get("queries") or []
     if not isinstance(extra, list):
         raise InvalidInput(f"queries must be a list of {{name, start, goal, expect}}, got {extra!r}")
@@ -222,9 +244,7 @@ def _queries(data: dict, start: tuple, goal: tuple) -> tuple:
         name = str(entry.get("name", f"query {n}"))
         if any(q.name == name for q in out):
             raise InvalidInput(f"query {n}: the name {name!r} is used twice")
-        expect = entry.get("expect") or {}
-        if not isinstance(expect, dict):
-            raise InvalidInput(f"query {name!r}: expect must be a mapping, got {expect!r}")
+        expect = _expect(entry.get("expect"), f"query {name!r}")
         out.append(Query(name, _number_list(entry["start"], f"query {name!r} start", (3,)),
                          _number_list(entry["goal"], f"query {name!r} goal", (2, 3)), expect))
     return tuple(out)

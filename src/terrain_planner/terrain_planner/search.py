@@ -149,9 +149,7 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
         raise InvalidInput(f"unknown cost_model {cost_model!r}; choose one of {', '.join(COST_MODELS)}")
     started = time.perf_counter()
     grid = heuristic.grid
-    nx, ny = grid.nx, grid.ny
-    x0, y0 = grid.origin
-    dx = grid.dx
+    flat_cell = grid.flat_cell_function()
     K = lattice.n_headings
     step = lattice.step
     rel = lattice.primitives[:, :, :, :2]  # (K, 3, n + 1, 2)
@@ -186,14 +184,13 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     # Best rank (integer cost, or length for paper_eq5) that reached each cell.
     best_array = np.full(grid.size, _INF, dtype=np.int64)
     best = memoryview(best_array)
-    ix0 = min(int((start[0] - x0) // dx), nx - 1)  # as the loop computes cells
-    iy0 = min(int((start[1] - y0) // dx), ny - 1)
-    h0 = h_of[(iy0 * nx + ix0) * K + layer_of[0]]
+    cell0 = flat_cell(start[0], start[1])
+    h0 = h_of[cell0 * K + layer_of[0]]
     t0 = float(terrain.cost_at(np.array([start[0]]), np.array([start[1]]))[0]) if literal else 1.0
     f0 = h0 if not literal else _scaled(t0, h0)
     # (f, -rank, id): rank is the integer cost (or length) used for ordering.
     open_list = [(f0, 0, 0)]
-    best[(iy0 * nx + ix0) * K] = 0
+    best[cell0 * K] = 0
     budget.generated += 1  # the start
     explored = 0
     hw = goal.half_width
@@ -204,14 +201,7 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     while open_list:
         f, neg_rank, sid = pop(open_list)
         x, y, m = xs[sid], ys[sid], ms[sid]
-        # States lie inside the bounds, so only the far edge (x = xmax) needs clamping.
-        ix = int((x - x0) // dx)
-        iy = int((y - y0) // dx)
-        if ix >= nx:
-            ix = nx - 1
-        if iy >= ny:
-            iy = ny - 1
-        if -neg_rank > best[(iy * nx + ix) * K + m]:
+        if -neg_rank > best[flat_cell(x, y) * K + m]:
             continue  # a cheaper state reached this cell after this one was queued
         budget.check()
         explored += 1
@@ -248,14 +238,8 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
                 continue
             ex = ends_m[a][0] + x
             ey = ends_m[a][1] + y
-            cx = int((ex - x0) // dx)
-            cy = int((ey - y0) // dx)
-            if cx >= nx:
-                cx = nx - 1
-            if cy >= ny:
-                cy = ny - 1
             mk = next_here[a]
-            cell = cy * nx + cx
+            cell = flat_cell(ex, ey)
             g = g_here + edges[a]
             rank = rank_here + step_int if literal else g
             if rank >= best[cell * K + mk]:

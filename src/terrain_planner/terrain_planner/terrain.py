@@ -120,10 +120,7 @@ class TerrainModel:
         self.impassable: Raster | None = None
         if cost_grid is not None:
             costs = np.asarray(cost_grid.costs, dtype=float)
-            if costs.shape != (cost_grid.geometry.height, cost_grid.geometry.width):
-                raise InvalidInput(
-                    f"cost grid has {costs.shape} values, expected (height, width) = "
-                    f"({cost_grid.geometry.height}, {cost_grid.geometry.width})")
+            cost_grid.geometry.check_shape(costs, "cost grid")
             if np.isnan(costs).any() or (costs <= 0).any() or np.isneginf(costs).any():
                 raise InvalidInput("cost grid values must be > 0 (or +inf for impassable); found NaN or <= 0")
             finite_cells = costs[np.isfinite(costs)]
@@ -208,8 +205,17 @@ class TerrainModel:
             hit_point, hit_region = self._tree.query(points, predicate="intersects")
             flat = best.reshape(-1)
             np.maximum.at(flat, hit_point, self._costs[hit_region])
+        return self._resolve(best, xs, ys)
+
+    def _resolve(self, regions, xs, ys) -> np.ndarray:
+        """The terrain rule, in one place: the highest of the regions' cost (``regions``, -1 where none
+        covers a point, or None without regions) and the cost-grid cell's, else ``default_cost``."""
+        best = regions
         if self._grid is not None:
-            best = np.maximum(best, self._grid.at(xs, ys) / self.min_cost)
+            on_grid = self._grid.at(xs, ys) / self.min_cost
+            best = on_grid if best is None else np.maximum(best, on_grid)
+        if best is None:
+            return np.full(np.shape(xs), self.default_cost)
         return np.where(best < 0, self.default_cost, best)
 
     def cost_near(self, xs: np.ndarray, ys: np.ndarray, x: float, y: float, reach: float) -> np.ndarray:
@@ -233,12 +239,7 @@ class TerrainModel:
             for polygon, cost in near:
                 here = np.where(shapely.intersects_xy(polygon, xs, ys), cost, -1.0)
                 best = here if best is None else np.maximum(best, here)
-        if self._grid is not None:
-            on_grid = self._grid.at(xs, ys) / self.min_cost
-            best = on_grid if best is None else np.maximum(best, on_grid)
-        if best is None:
-            return np.full(np.shape(xs), self.default_cost)
-        return np.where(best < 0, self.default_cost, best)
+        return self._resolve(best, xs, ys)
 
     def cost_on_grid(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
         """Normalised cost at the nodes of a regular grid.
@@ -269,8 +270,6 @@ class TerrainModel:
             inside = shapely.intersects_xy(region.polygon, gx, gy)
             block = best[r0:r1, c0:c1]
             block[inside] = np.maximum(block[inside], cost)
-        if self._grid is not None:
-            gx, gy = np.meshgrid(xs, ys)
-            best = np.maximum(best, self._grid.at(gx, gy) / self.min_cost)
-        return np.where(best < 0, self.default_cost, best)
+        gx, gy = np.meshgrid(xs, ys) if self._grid is not None else (None, None)
+        return self._resolve(best, gx, gy)
 

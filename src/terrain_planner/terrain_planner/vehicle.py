@@ -75,38 +75,6 @@ def wrap_angle(theta):
     return (np.asarray(theta) + np.pi) % (2 * np.pi) - np.pi
 
 
-def propagate(x: float, y: float, theta: float, action: int, length: float,
-              rho: float) -> tuple[float, float, float]:
-    """Integrate the Dubins kinematics exactly over an arc length.
-
-    Parameters
-    ----------
-    x, y : float
-        Start position [m].
-    theta : float
-        Start heading [rad].
-    action : int
-        -1 (turn right), 0 (straight) or +1 (turn left).
-    length : float
-        Arc length travelled, v * t [m].
-    rho : float
-        Turning radius [m].
-
-    Returns
-    -------
-    tuple of float
-        End state (x [m], y [m], theta [rad]).
-    """
-    if action == 0:
-        return x + length * math.cos(theta), y + length * math.sin(theta), theta
-    dtheta = action * length / rho
-    end = theta + dtheta
-    # Exact circular arc: centre at rho to the left (action +1) or right (-1).
-    x_end = x + action * rho * (math.sin(end) - math.sin(theta))
-    y_end = y - action * rho * (math.cos(end) - math.cos(theta))
-    return x_end, y_end, end
-
-
 def arc_points(theta: float, action: int, length: float, rho: float,
                n: int) -> np.ndarray:
     """Points along one action, relative to its start position.
@@ -190,11 +158,6 @@ class Lattice:
     def heading(self, index):
         """Heading [rad] of lattice heading index (int or array)."""
         return self.heading_offset + np.asarray(index) * self.dtheta
-
-    def heading_index(self, theta):
-        """Nearest lattice heading index in [0, 4i) of a heading [rad]."""
-        k = np.rint((np.asarray(theta) - self.heading_offset) / self.dtheta).astype(np.int64)
-        return k % self.n_headings
 
     @cached_property
     def primitives(self) -> np.ndarray:

@@ -49,6 +49,26 @@ def _check_bounds(bounds) -> tuple[float, float, float, float]:
     return xmin, ymin, xmax, ymax
 
 
+def check_map_options(occupied_threshold, inflation_radius) -> tuple[int, float]:
+    """Checked ``occupied_threshold`` (1..100) and ``inflation_radius`` (finite, >= 0 [m]).
+
+    Raises
+    ------
+    InvalidInput
+        Naming the bad value.
+    """
+    try:
+        threshold, radius = int(occupied_threshold), float(inflation_radius)
+    except (TypeError, ValueError):
+        raise InvalidInput(f"occupied_threshold and inflation_radius must be numbers, got "
+                           f"{occupied_threshold!r} and {inflation_radius!r}") from None
+    if threshold != occupied_threshold or not 1 <= threshold <= 100:
+        raise InvalidInput(f"occupied_threshold must be an integer in 1..100, got {occupied_threshold!r}")
+    if not (math.isfinite(radius) and radius >= 0):
+        raise InvalidInput(f"inflation_radius must be a finite number >= 0 m, got {inflation_radius!r}")
+    return threshold, radius
+
+
 class World:
     """Obstacles and terrain, with vectorised collision queries.
 
@@ -80,10 +100,7 @@ class World:
                 raise InvalidInput("a world needs bounds or an occupancy grid")
             bounds = occupancy.geometry.bounds
         self.bounds = _check_bounds(bounds)
-        if not (math.isfinite(inflation_radius) and inflation_radius >= 0):
-            raise InvalidInput(f"inflation_radius must be >= 0 m, got {inflation_radius}")
-        if not 1 <= int(occupied_threshold) <= 100:
-            raise InvalidInput(f"occupied_threshold must be in 1..100, got {occupied_threshold}")
+        occupied_threshold, inflation_radius = check_map_options(occupied_threshold, inflation_radius)
         self.terrain = terrain if terrain is not None else TerrainModel()
         self.obstacles = tuple(obstacles)
         self.occupied_threshold = int(occupied_threshold)
@@ -100,9 +117,7 @@ class World:
         if occupancy is not None:
             data = np.asarray(occupancy.data)
             g = occupancy.geometry
-            if data.shape != (g.height, g.width):
-                raise InvalidInput(
-                    f"occupancy data has shape {data.shape}, expected (height, width) = ({g.height}, {g.width})")
+            g.check_shape(data, "occupancy data")
             blocked = data >= occupied_threshold
             if not allow_unknown:
                 blocked |= data < 0
@@ -206,3 +221,40 @@ class World:
             lines = shapely.linestrings(points)
             blocked |= shapely.intersects(self._union, lines)
         return blocked
+
+
+def path_cost(world: World, path, spacing: float = 0.05) -> float:
+    """Integral of the normalised terrain cost along a path [m].
+
+    The path is the polyline through its points; each segment is cut into
+    pieces at most ``spacing`` long and each piece costs its length times the
+    terrain cost at its midpoint (the search's rule for its actions).  With
+    uniform terrain this is the polyline's length.
+
+    Parameters
+    ----------
+    world : World
+    path : array_like
+        (M, 2) or (M, 3) points (x [m], y [m][, theta [rad]]), M >= 1.
+    spacing : float
+        Longest piece [m], > 0.
+
+    Returns
+    -------
+    float
+        [normalised m]; +inf when the path crosses impassable terrain.
+    """
+    xy = np.asarray(path, dtype=float)[:, :2]
+    if len(xy) < 2:
+        return 0.0
+    seg = np.diff(xy, axis=0)
+    lengths = np.hypot(seg[:, 0], seg[:, 1])
+    if world.terrain.is_uniform:
+        return float(lengths.sum()) * world.terrain.default_cost
+    pieces = np.maximum(1, np.ceil(lengths / spacing).astype(np.int64))
+    owner = np.repeat(np.arange(len(seg)), pieces)
+    first = np.cumsum(pieces) - pieces
+    frac = (np.arange(len(owner)) - first[owner] + 0.5) / pieces[owner]
+    mid = xy[owner] + seg[owner] * frac[:, None]
+    t = world.terrain.cost_at(mid[:, 0], mid[:, 1])
+    return float((t * (lengths / pieces)[owner]).sum())

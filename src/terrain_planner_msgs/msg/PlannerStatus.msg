@@ -11,6 +11,7 @@ uint8 INVALID_INPUT=6       # e.g. bad terrain costs, non-normalised quaternion,
 uint8 TIMEOUT=7             # planning time budget used up
 uint8 NO_MAP=8              # no occupancy map received yet
 uint8 CANCELED=9            # superseded by a newer request or shut down
+uint8 GRID_TOO_LARGE=10     # the next resolution's grid would exceed max_grid_states (a memory limit)
 
 # stamp: when planning finished; frame_id: frame of the planned path.
 std_msgs/Header header
@@ -18,7 +19,8 @@ std_msgs/Header header
 # One of the constants above.
 uint8 code
 
-# Human-readable detail, e.g. why the input was rejected. Empty on plain success.
+# Human-readable detail: why the input was rejected, and what each resolution level tried found
+# (states explored and generated, time [s]).
 string message
 
 # Number of states expanded (taken off the open list) [count], summed over all resolutions tried.
