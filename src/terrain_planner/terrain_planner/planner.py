@@ -19,7 +19,10 @@ import numpy as np
 from .errors import (GoalInCollision, GoalOutsideMap, GridTooLarge, InvalidInput, NoPathFound, PlannerError,
                      StartInCollision, StartOutsideMap)
 from .heuristics import HEURISTICS, CellGrid, GoalRegion, Heuristic, build_heuristic
-from .search import COST_MODELS, Budget, astar
+from .connections import ConnectionChecker
+from .dubins import DubinsPath, dubins_words, shortest_path_to_point
+from .optimize import PathOptimizer, Piece, Steering
+from .search import COST_MODELS, Budget, Shots, astar
 from .vehicle import Lattice, VehicleParams, arc_points, wrap_angle
 from .world import World
 
@@ -61,6 +64,21 @@ class PlannerSettings:
         shrunk to fit the finest raster cell.
     path_spacing : float
         Largest gap between points of the dense output path [m].
+    analytic_expansion : bool
+        Try exact Dubins shots to the goal during the search (beyond the
+        paper; with ``cost_model`` integral only, see :mod:`.search`).
+    optimize_path : bool
+        Replace the lattice path by cheaper exact Dubins connections after
+        the search (beyond the paper; see :mod:`.optimize`).
+    refine_grid_states : int
+        Once a level finds a path, the next finer level is searched too, and
+        the cheaper path kept, when its (x, y, theta) grid has at most this
+        many states [states] and the path is not already within 0.5 % of the
+        lower bound (beyond the paper: on small maps the first level's quarter
+        turns make loops that no optimisation undoes); 0 turns it off.
+    paper_mode : bool
+        The paper's method unchanged: every addition beyond it is off,
+        whatever the switches above say.
     """
 
     vehicle: VehicleParams = field(default_factory=VehicleParams)
@@ -76,6 +94,10 @@ class PlannerSettings:
     cost_model: str = "integral"
     sample_spacing: float = 0.05
     path_spacing: float = 0.05
+    analytic_expansion: bool = True
+    optimize_path: bool = True
+    refine_grid_states: int = 10_000
+    paper_mode: bool = False
 
     def __post_init__(self) -> None:
         if self.heuristic not in HEURISTICS:
@@ -88,6 +110,8 @@ class PlannerSettings:
             raise InvalidInput(f"max_iterations must be an integer >= 1, got {self.max_iterations!r}")
         if not isinstance(self.max_grid_states, int) or self.max_grid_states < 1:
             raise InvalidInput(f"max_grid_states must be an integer >= 1, got {self.max_grid_states!r}")
+        if not isinstance(self.refine_grid_states, int) or self.refine_grid_states < 0:
+            raise InvalidInput(f"refine_grid_states must be an integer >= 0, got {self.refine_grid_states!r}")
         checks = {
             "max_planning_time": (self.max_planning_time, 0.0, False),
             "goal_tolerance": (self.goal_tolerance, 0.0, True),
@@ -102,6 +126,16 @@ class PlannerSettings:
                 raise InvalidInput(f"{name} must be a finite number {sign} {low}, got {value!r}")
         if self.goal_heading_tolerance > math.pi:
             raise InvalidInput(f"goal_heading_tolerance must be <= pi rad, got {self.goal_heading_tolerance}")
+
+    @property
+    def uses_shots(self) -> bool:
+        """Whether the search tries analytic shots (on, not paper mode, integral cost model)."""
+        return self.analytic_expansion and not self.paper_mode and self.cost_model == "integral"
+
+    @property
+    def optimizes(self) -> bool:
+        """Whether the path is optimised after the search (on and not paper mode)."""
+        return self.optimize_path and not self.paper_mode
 
     def goal_half_width(self, level: int = 1) -> float:
         """Half-width of the square goal region at a resolution level [m]: ``goal_tolerance``, or
@@ -154,6 +188,19 @@ class PlanResult:
         Minimum turning radius [m].
     goal_half_width : float
         Half-width of the goal square the path was accepted in [m].
+    lattice_path : numpy.ndarray
+        (K, 3) the search's path (lattice actions, then the analytic shot if
+        any), sampled as ``path`` is; the same as ``path`` without
+        optimisation.
+    lattice_length, lattice_cost : float
+        Length [m] and terrain cost [normalised m] of ``lattice_path``.
+    optimize_time : float
+        Time spent optimising the path [s].
+    shot : bool
+        Whether the search's path ends with an analytic shot to the goal.
+    words : list of str
+        The steering word of each exact piece of ``path`` (``L``, ``S``,
+        ``R`` letters), in order.
     """
 
     states: np.ndarray
@@ -175,6 +222,12 @@ class PlanResult:
     step: float = 0.0
     rho: float = 0.0
     goal_half_width: float = 0.0
+    lattice_path: np.ndarray | None = field(default=None, repr=False)
+    lattice_length: float = 0.0
+    lattice_cost: float = 0.0
+    optimize_time: float = 0.0
+    shot: bool = False
+    words: list = field(default_factory=list, repr=False)
 
     def explored_arcs(self, samples: int = 6) -> np.ndarray:
         """Every generated action as a polyline, (G, samples + 1, 2) [m]."""
@@ -182,21 +235,6 @@ class PlanResult:
         for n, (x, y, theta, action) in enumerate(self.tree):
             out[n] = arc_points(theta, int(action), self.step, self.rho, samples)[:, :2] + (x, y)
         return out
-
-
-def sample_path(states: np.ndarray, actions: np.ndarray, step: float, rho: float,
-                spacing: float) -> np.ndarray:
-    """Sample a lattice path along its arcs, at most ``spacing`` apart [m]."""
-    n = max(1, math.ceil(step / spacing))
-    pieces = [states[:1]]
-    for (x, y, theta), action in zip(states[:-1], actions):
-        arc = arc_points(theta, int(action), step, rho, n)[1:]
-        arc[:, 0] += x
-        arc[:, 1] += y
-        pieces.append(arc)
-    path = np.concatenate(pieces)
-    path[:, 2] = wrap_angle(path[:, 2])
-    return path
 
 
 class Planner:
@@ -213,6 +251,18 @@ class Planner:
         self._cache_world: World | None = None
         self._cache_key = None
         self._cache: dict[int, Heuristic] = {}
+
+    def _refine_next(self, world: World, level: int, start, goal, best) -> bool:
+        """Whether to search one more level once ``level`` has found a path (``refine_grid_states``):
+        not when the path is already within the shots' tolerance of the lower bound."""
+        s = self.settings
+        if s.paper_mode or level >= s.max_resolution:
+            return False
+        if CellGrid.for_world(world, Lattice(s.vehicle, level + 1)).size > s.refine_grid_states:
+            return False
+        target = goal if s.goal_heading else goal[:2]
+        bound = Shots(target, s.vehicle.min_turning_radius, None).lower_bound(start)
+        return best[0].cost > bound * (1 + Shots.tolerance)
 
     def goal_region(self, goal, lattice: Lattice) -> GoalRegion:
         """The goal region of one level for a goal (x, y[, theta])."""
@@ -256,6 +306,7 @@ class Planner:
         best = None
         total_heur = total_search = 0.0
         last_error: PlannerError | None = None
+        first_found = 0
         for level in range(1, s.max_resolution + 1):
             lattice = Lattice(s.vehicle, level, heading_offset=start[2], sample_spacing=spacing)
             region = self.goal_region(goal, lattice)
@@ -277,7 +328,11 @@ class Planner:
                     self._cache[level] = heuristic
                     stats["heuristic_time"] = heuristic.build_time
                     total_heur += heuristic.build_time
-                outcome = astar(world, lattice, region, heuristic, start, budget, s.cost_model)
+                shots = None
+                if s.uses_shots:
+                    target = (goal[0], goal[1], goal[2]) if region.heading is not None else (goal[0], goal[1])
+                    shots = Shots(target, s.vehicle.min_turning_radius, _checker(world, lattice))
+                outcome = astar(world, lattice, region, heuristic, start, budget, s.cost_model, shots)
             except PlannerError as exc:
                 _close_level(stats, before, budget)
                 stats["outcome"] = exc.status
@@ -288,13 +343,16 @@ class Planner:
                     exc.explored_states, exc.generated_states = budget.expansions, budget.generated
                     exc.levels = levels
                     raise
-                break  # anytime: the budget ended a refinement; keep the best so far
+                break  # anytime or refining: the budget ended a finer level; keep the best so far
             _close_level(stats, before, budget)
             total_search += outcome.search_time
             stats.update(found=True, search_time=outcome.search_time, cost=outcome.cost, outcome="path")
+            first_found = first_found or level
+            if shots is not None:
+                stats.update(shots_tried=shots.tried, shots_free=shots.free, shots_time=shots.time)
             if best is None or outcome.cost < best[0].cost - 1e-9:
                 best = (outcome, lattice)
-            if not s.anytime:
+            if not s.anytime and not (level == first_found and self._refine_next(world, level, start, goal, best)):
                 break
         if best is None:
             error = NoPathFound(
@@ -308,17 +366,67 @@ class Planner:
         states = outcome.states.copy()
         states[:, 2] = wrap_angle(states[:, 2])
         n_steps = len(outcome.actions)
-        length = n_steps * lattice.step
+        pieces = lattice_pieces(outcome, lattice)
+        lattice_path = _sample_pieces([p.path for p in pieces], s.path_spacing, states[:1])
+        lattice_length = sum(p.path.length for p in pieces)
+        final, cost, optimize_time = pieces, outcome.cost, 0.0
+        if s.optimizes:
+            started = time.perf_counter()
+            checker = _checker(world, lattice)
+            chain = [Piece(p.path, checker.sample(p.path), 0.0) for p in pieces]
+            for piece in chain:
+                piece.cost = checker.cost(piece.poses)
+            steering = Steering(lambda a, b: sorted(dubins_words(a, b, rho), key=lambda w: w.length),
+                                lambda a, p: [shortest_path_to_point(a, p, rho)])
+            free_end = s.goal_heading is False
+            optimizer = PathOptimizer(checker, steering, free_end, budget.deadline, cancel)
+            final = optimizer.run(chain)
+            cost = sum(p.cost for p in final)
+            optimize_time = time.perf_counter() - started
+            if cancel is not None and cancel.is_set():  # a cancel that came while optimising still cancels
+                budget.check()
+        path = lattice_path if final is pieces else _sample_pieces([p.path for p in final], s.path_spacing,
+                                                                   states[:1])
+        length = sum(p.path.length for p in final)
         return PlanResult(
             states=states, actions=outcome.actions,
             times=np.arange(n_steps + 1) * lattice.dt,
-            path=sample_path(states, outcome.actions, lattice.step, rho, s.path_spacing),
-            length=length, cost=outcome.cost, travel_time=length / s.vehicle.velocity,
+            path=path, length=length, cost=cost, travel_time=length / s.vehicle.velocity,
             resolution=lattice.level, heuristic=s.heuristic,
             explored_states=budget.expansions, generated_states=budget.generated,
             levels=levels, tree=outcome.tree, heuristic_time=total_heur,
             search_time=total_search, planning_time=budget.elapsed(), step=lattice.step, rho=rho,
-            goal_half_width=s.goal_half_width(lattice.level))
+            goal_half_width=s.goal_half_width(lattice.level), lattice_path=lattice_path,
+            lattice_length=lattice_length, lattice_cost=outcome.cost if final is pieces else
+            sum(p.cost for p in chain), optimize_time=optimize_time, shot=outcome.shot is not None,
+            words=[p.path.word for p in final])
+
+
+def lattice_pieces(outcome, lattice: Lattice) -> list[Piece]:
+    """The search's path as exact pieces: one single-segment Dubins path per action, then the shot."""
+    rho = lattice.vehicle.min_turning_radius
+    letters = {-1: "R", 0: "S", 1: "L"}
+    pieces = [Piece(DubinsPath((float(x), float(y), float(t)), letters[int(a)], (lattice.step,), rho), None, 0.0)
+              for (x, y, t), a in zip(outcome.states[:-1], outcome.actions)]
+    if outcome.shot is not None and outcome.shot.word:
+        pieces.append(Piece(outcome.shot, None, 0.0))
+    return pieces
+
+
+def _checker(world: World, lattice: Lattice) -> ConnectionChecker:
+    """The connection checker of a level: its action length and its samples' spacing, as the search's."""
+    # Slightly above step / n, so a single action sampled at it gets exactly the search's n pieces.
+    spacing = lattice.step / lattice.samples_per_action * (1 + 1e-9)
+    return ConnectionChecker(world, lattice.step, spacing)
+
+
+def _sample_pieces(paths, spacing: float, first: np.ndarray) -> np.ndarray:
+    """Poses along a chain of exact paths, at most ``spacing`` apart [m]; headings wrapped."""
+    blocks = [np.asarray(first, dtype=float)[:1]]
+    blocks += [p.sample(spacing)[1:] for p in paths]
+    path = np.concatenate(blocks)
+    path[:, 2] = wrap_angle(path[:, 2])
+    return path
 
 
 def _close_level(stats: dict, before: tuple, budget: Budget) -> None:

@@ -18,6 +18,25 @@ literal reading (``cost_model="paper_eq5"``) ranks by plain length + t(q) h(q),
 t taken at the state being ranked; it is offered to compare with the paper's
 tables, and the path's cost is still reported as the integral of t.
 
+Analytic expansion (beyond the paper).  With a :class:`Shots` the search also
+tries, from explored states, the exact shortest Dubins path to the goal (to the
+goal point, or to the goal pose when its heading is required), checks it as it
+checks actions and costs it with the same terrain integral; the state's cost
+plus the shot's is a goal candidate, and the cheapest candidate is kept.  A
+free shot is not taken at once: the lattice search goes on to its own goal
+region (where it shoots once more, to end at the goal point), and the cheaper
+of that and the best candidate wins, so a lattice route round mud still beats
+a straight shot through it.  (The paper's wavefront can overestimate, so a
+candidate entered in the open list with f = g + cost could be popped before a
+cheaper route's states: letting the lattice finish avoids that.)  The search
+stops early only when a candidate is within ``Shots.tolerance`` of the lower
+bound every path obeys (the Dubins length from the start, since no terrain
+costs less than 1), and a candidate ends it when the lattice cannot reach the
+goal region at all.  Shots are tried more often as the search nears the goal,
+as in Nav2's Smac planner: every max(1, h_min / (ratio x step)) expansions,
+h_min the least h so far, from states whose h is at most ``max_length``, and
+always from the start.
+
 Costs are kept as integers (micrometres, rounded up) so that equal-cost paths tie exactly
 and the order of exploration is reproducible.  Ties in f go to the deeper
 state (larger g), which makes the search run straight down an exact heuristic.
@@ -33,6 +52,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .connections import ConnectionChecker
+from .dubins import DubinsPath, shortest_length, shortest_length_to_point, shortest_path, shortest_path_to_point
 from .errors import InvalidInput, NoPathFound, PlanningCanceled, PlanningTimeout
 from .heuristics import GoalRegion, Heuristic
 from .vehicle import ACTIONS, Lattice
@@ -88,6 +109,59 @@ class Budget:
 
 
 @dataclass
+class Shots:
+    """Settings and counters of the analytic expansion for one level (see the module docstring).
+
+    Parameters
+    ----------
+    goal : tuple of float
+        (x [m], y [m]) for a free final heading, or (x, y, theta [rad]).
+    rho : float
+        Turning radius [m].
+    checker : ConnectionChecker
+        Collision and cost of a shot, with the level's maps and spacing.
+    ratio : float
+        Shots come every max(1, h_min / (ratio x step)) expansions.
+    max_length : float
+        Shots are tried only from states whose heuristic is at most this [m]
+        (and always from the start): far shots are long to check and rarely free.
+    tolerance : float
+        A candidate within this fraction of the lower bound ends the search.
+    """
+
+    goal: tuple
+    rho: float
+    checker: ConnectionChecker
+    ratio: float = 3.5
+    max_length: float = 10.0
+    tolerance: float = 0.005
+    #: Shots tried, and shots that were free [count].
+    tried: int = 0
+    free: int = 0
+    #: Time spent on shots [s].
+    time: float = 0.0
+
+    def shoot(self, x: float, y: float, theta: float):
+        """The shot from one pose and its terrain cost [normalised m] (inf when blocked)."""
+        started = time.perf_counter()
+        if len(self.goal) == 2:
+            path = shortest_path_to_point((x, y, theta), self.goal, self.rho)
+        else:
+            path = shortest_path((x, y, theta), self.goal, self.rho)
+        cost = self.checker.cost(self.checker.sample(path))
+        self.tried += 1
+        self.free += cost < math.inf
+        self.time += time.perf_counter() - started
+        return path, cost
+
+    def lower_bound(self, start) -> float:
+        """Length of the shortest Dubins path from the start to the goal [m]: no path costs less."""
+        if len(self.goal) == 2:
+            return shortest_length_to_point(start, self.goal, self.rho)
+        return shortest_length(start, self.goal, self.rho)
+
+
+@dataclass
 class SearchOutcome:
     """What one A* run at one level found.
 
@@ -108,6 +182,9 @@ class SearchOutcome:
         the action leading to it; the start is not included.
     search_time : float
         [s].
+    shot : DubinsPath or None
+        The analytic shot from the last state to the goal, when the path
+        ends with one (its cost is in ``cost``).
     """
 
     states: np.ndarray
@@ -117,11 +194,12 @@ class SearchOutcome:
     generated: int
     tree: np.ndarray = field(repr=False)
     search_time: float = 0.0
+    shot: DubinsPath | None = None
 
 
 def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic,
           start: tuple[float, float, float], budget: Budget,
-          cost_model: str = "integral") -> SearchOutcome:
+          cost_model: str = "integral", shots: Shots | None = None) -> SearchOutcome:
     """Search one resolution level.
 
     Parameters
@@ -137,6 +215,8 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     budget : Budget
     cost_model : str
         ``"integral"`` or ``"paper_eq5"`` (module docstring).
+    shots : Shots, optional
+        Analytic expansion to the goal; ``integral`` cost model only.
 
     Raises
     ------
@@ -147,6 +227,8 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     """
     if cost_model not in COST_MODELS:
         raise InvalidInput(f"unknown cost_model {cost_model!r}; choose one of {', '.join(COST_MODELS)}")
+    if shots is not None and cost_model != "integral":
+        raise InvalidInput("the analytic expansion ranks shots by their terrain cost: it needs cost_model integral")
     started = time.perf_counter()
     grid = heuristic.grid
     flat_cell = grid.flat_cell_function()
@@ -198,18 +280,54 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     any_heading = goal.heading is None
     all_free = (True, True, True)
     push, pop = heapq.heappush, heapq.heappop
+    table = (xs, ys, ms, parents, acts, costs)
+    # The best goal candidate from a shot so far: (total integer cost, state id, shot).
+    candidate = None
+    if shots is not None:
+        accept = math.floor(shots.lower_bound(start) * (1 + shots.tolerance) * COST_SCALE)
+        step_scaled = step * COST_SCALE
+        shot_reach = shots.max_length * COST_SCALE
+        h_min = h0
+        since_shot = 0
+        shot_every = 1
     while open_list:
         f, neg_rank, sid = pop(open_list)
         x, y, m = xs[sid], ys[sid], ms[sid]
-        if -neg_rank > best[flat_cell(x, y) * K + m]:
+        cell_here = flat_cell(x, y)
+        if -neg_rank > best[cell_here * K + m]:
             continue  # a cheaper state reached this cell after this one was queued
         budget.check()
         explored += 1
         budget.expansions += 1
         if abs(x - gx) <= hw and abs(y - gy) <= hw and (
                 any_heading or goal.contains(x, y, float(lattice.heading(m)))):
-            return _outcome(sid, (xs, ys, ms, parents, acts, costs), lattice, explored,
-                            time.perf_counter() - started)
+            if shots is None:
+                return _outcome(sid, table, lattice, explored, time.perf_counter() - started)
+            # In the goal region: one last shot to the goal point itself, then the best candidate.
+            path, shot_cost = shots.shoot(x, y, float(lattice.heading(m)))
+            total = costs[sid] + math.ceil(shot_cost * COST_SCALE) if shot_cost < math.inf else _INF
+            if candidate is None or total < candidate[0]:
+                candidate = (total, sid, path) if total < _INF else candidate
+            if candidate is None:  # no shot reached the goal: end in the region, as the paper does
+                return _outcome(sid, table, lattice, explored, time.perf_counter() - started)
+            return _outcome(candidate[1], table, lattice, explored, time.perf_counter() - started,
+                            candidate[2], candidate[0])
+        if shots is not None:
+            h_here = h_of[cell_here * K + layer_of[m]]
+            if h_here < h_min:
+                h_min = h_here
+            since_shot += 1
+            if (since_shot >= shot_every and h_here <= shot_reach) or sid == 0:
+                since_shot = 0
+                shot_every = max(1, int(h_min / (shots.ratio * step_scaled))) if h_min < _INF else 1
+                path, shot_cost = shots.shoot(x, y, float(lattice.heading(m)))
+                if shot_cost < math.inf:
+                    total = costs[sid] + math.ceil(shot_cost * COST_SCALE)
+                    if candidate is None or total < candidate[0]:
+                        if total <= accept:  # within tolerance of the lower bound: nothing can beat it by more
+                            return _outcome(sid, table, lattice, explored, time.perf_counter() - started,
+                                            path, total)
+                        candidate = (total, sid, path)
         pts = None
         cell_i = clear.index(x, y)  # the same cell in the clearance and the flat-cost map
         if cell_i >= 0 and clear_flags[cell_i]:
@@ -263,6 +381,9 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
             # Where the wavefront never arrived (h = inf) the state is still searched, after
             # every state it did reach and cheapest first, not deepest first.
             push(open_list, (f_next if f_next < _INF else _INF + rank, -rank, len(xs) - 1))
+    if candidate is not None:  # the lattice cannot reach the goal region, but a shot did
+        return _outcome(candidate[1], table, lattice, explored, time.perf_counter() - started,
+                        candidate[2], candidate[0])
     raise NoPathFound(
         f"no path at resolution {lattice.level} after exploring {explored} states "
         f"(every reachable cell was searched)",
@@ -273,7 +394,7 @@ def _scaled(t: float, h: int) -> int:
     return _INF if h >= _INF or not t < math.inf else int(round(t * h))
 
 
-def _outcome(goal_id, table, lattice, explored, search_time) -> SearchOutcome:
+def _outcome(goal_id, table, lattice, explored, search_time, shot=None, total=None) -> SearchOutcome:
     xs, ys, ms, parents, acts, costs = (np.frombuffer(a, dtype=np.float64 if a.typecode == "d" else np.int64)
                                         for a in table)
     chain = []
@@ -286,4 +407,5 @@ def _outcome(goal_id, table, lattice, explored, search_time) -> SearchOutcome:
     actions = acts[chain[1:]].copy()
     par = parents[1:]
     tree = np.column_stack([xs[par], ys[par], lattice.heading(ms[par]), acts[1:]]) if len(par) else np.zeros((0, 4))
-    return SearchOutcome(path, actions, int(costs[goal_id]) / COST_SCALE, explored, len(xs), tree, search_time)
+    cost = int(costs[goal_id] if total is None else total) / COST_SCALE
+    return SearchOutcome(path, actions, cost, explored, len(xs), tree, search_time, shot)

@@ -1,0 +1,134 @@
+"""Collision and terrain cost of a steering connection: a path given by its sampled poses.
+
+The analytic expansion of the search and the path optimisation both try exact
+connections (Dubins or continuous-curvature paths) between poses.  Both ask
+this module the same two questions the search asks of its lattice actions,
+with the same rules:
+
+* **Collision.**  The connection is the polyline through its samples (at most
+  the lattice's ``sample_spacing`` apart, and no further than the finest raster
+  cell), tested against obstacle polygons exactly and against rasters cell by
+  cell, as :meth:`.world.World.blocked_polylines` tests an action.  A sample in
+  a cell of the level's clearance map has no obstacle within one action's
+  reach, which is longer than the gap to the next sample, so those pieces skip
+  the exact test.  Before that, the samples about one reach apart are looked up
+  as points: a connection through an obstacle is usually refused there, at a
+  small fraction of the cost of the full test.
+* **Cost.**  Each piece between consecutive samples costs its arc length times
+  the terrain cost at its chord's midpoint: the integral of the normalised
+  terrain cost, as the search costs an action.  The arc length of a piece is
+  recovered from its chord and the heading change along it, which is exact on
+  circular arcs and straights.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .grids import cell_indices
+from .world import World
+
+
+def piece_lengths(poses: np.ndarray) -> np.ndarray:
+    """Arc length of each piece between consecutive poses [m].
+
+    Parameters
+    ----------
+    poses : numpy.ndarray
+        (M, 3) poses (x [m], y [m], theta [rad]) with continuous (unwrapped)
+        headings, sampled along arcs and straights.
+
+    Returns
+    -------
+    numpy.ndarray
+        (M - 1,) lengths: chord x (dtheta / 2) / sin(dtheta / 2).
+    """
+    chord = np.hypot(np.diff(poses[:, 0]), np.diff(poses[:, 1]))
+    half = 0.5 * np.abs(np.diff(poses[:, 2]))
+    safe = np.where(half > 1e-9, half, 1.0)
+    return np.where(half > 1e-9, chord * safe / np.sin(safe), chord)
+
+
+class ConnectionChecker:
+    """Answers "is this connection free, and what does it cost?" for one world and level.
+
+    Parameters
+    ----------
+    world : World
+    reach : float
+        The level's action length [m]: the clearance and flat-cost maps of
+        that reach (which the search has already built) serve here too.
+    spacing : float
+        Largest gap between samples of a connection [m]: the lattice's
+        ``sample_spacing``, already fitted to the finest raster cell; <= reach.
+    """
+
+    def __init__(self, world: World, reach: float, spacing: float) -> None:
+        self.world = world
+        self.reach = float(reach)
+        self.spacing = float(spacing)
+        self.clear = world.clear_map(self.reach)
+        terrain = world.terrain
+        self._uniform = terrain.is_uniform
+        self._default = terrain.default_cost
+        # Where one cost holds all around a cell (the search's flat-cost map), no point test is needed.
+        self._flat = None if terrain.is_uniform else terrain.flat_map(world.bounds, self.reach)
+        self._flat_costs = None if self._flat is None else np.frombuffer(self._flat.costs, dtype=np.float64)
+        #: Connections asked about, and how many were free [count].
+        self.checked = 0
+        self.free = 0
+
+    def sample(self, connection) -> np.ndarray:
+        """A connection's poses at this checker's spacing, (M, 3) [m, m, rad]."""
+        out = connection.sample(self.spacing)
+        return out[0] if isinstance(out, tuple) else out
+
+    def cost(self, poses: np.ndarray) -> float:
+        """Terrain cost of the path through ``poses`` [normalised m], or inf when it collides.
+
+        Parameters
+        ----------
+        poses : numpy.ndarray
+            (M, 3) samples (x [m], y [m], theta [rad], headings unwrapped),
+            consecutive ones at most ``spacing`` apart.
+        """
+        self.checked += 1
+        if len(poses) < 2:
+            self.free += 1
+            return 0.0
+        xy = poses[:, :2]
+        world = self.world
+        if not world.inside_bounds(xy[:, 0], xy[:, 1]).all():
+            return math.inf
+        # A cheap refusal first: points about one reach apart that fall in an obstacle.
+        stride = max(1, int(self.reach / self.spacing))
+        coarse = xy[::stride]
+        clear = self.clear.clear_at(coarse[:, 0], coarse[:, 1])
+        if not clear.all() and world.blocked_points(coarse[~clear, 0], coarse[~clear, 1]).any():
+            return math.inf
+        clear = self.clear.clear_at(xy[:, 0], xy[:, 1])
+        near = ~(clear[:-1] | clear[1:])  # a piece with either end in a clear cell is free
+        if near.any():
+            pieces = np.stack([xy[:-1][near], xy[1:][near]], axis=1)  # (m, 2, 2)
+            if world.blocked_polylines(pieces).any():
+                return math.inf
+        lengths = piece_lengths(poses)
+        if self._uniform:
+            total = float(lengths.sum()) * self._default
+        else:
+            mid = 0.5 * (xy[:-1] + xy[1:])
+            flat = self._flat
+            col = cell_indices(mid[:, 0], flat.origin[0], flat.cell)
+            row = cell_indices(mid[:, 1], flat.origin[1], flat.cell)
+            inside = (col >= 0) & (col < flat.nx) & (row >= 0) & (row < flat.ny)
+            t = np.full(len(mid), np.nan)
+            t[inside] = self._flat_costs[row[inside] * flat.nx + col[inside]]
+            varies = np.isnan(t)
+            if varies.any():
+                t[varies] = world.terrain.cost_at(mid[varies, 0], mid[varies, 1])
+            total = float((t * lengths).sum())
+        if total < math.inf:
+            self.free += 1
+        return total

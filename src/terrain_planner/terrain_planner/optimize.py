@@ -1,0 +1,205 @@
+"""Path optimisation after the search: exact connections that only ever lower the cost.
+
+The lattice path is a chain of pieces (its actions, and the analytic shot at
+the end if there is one), each an exact steering path between two poses.  Two
+passes then replace pieces by exact steering connections (Dubins by default):
+
+1. **Shortcuts.**  From each pose, connect to a later pose of the chain,
+   trying the farthest first and halving the gap, and replace the pieces in
+   between when the connection is free and costs less than they do.
+2. **Refinement.**  Turn each intermediate pose, or shift it across the
+   path, re-connecting its two neighbours, when that lowers the cost; one
+   sweep per scale, the scale halving from a sixteenth of a turn and half an
+   action down to about 2 cm.
+
+Every connection is checked and costed by the same
+:class:`.connections.ConnectionChecker` as the search's shots, and a change is
+kept only when the terrain-weighted cost falls, so the result never costs more
+than the lattice path (costed by the same rule), its curvature never exceeds
+the steering function's, and it starts and ends where the lattice path does
+(the end's heading is free when the goal's is).  It stops when no move helps,
+or when the plan's deadline comes, keeping what it has.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from .connections import ConnectionChecker
+
+
+@dataclass
+class Piece:
+    """One exact connection of the path.
+
+    Attributes
+    ----------
+    path : object
+        A steering path with ``start``, ``end``, ``length`` [m] and
+        ``sample(spacing)`` (e.g. a :class:`.dubins.DubinsPath`).
+    poses : numpy.ndarray
+        (M, 3) its samples at the checker's spacing (x [m], y [m], theta [rad]).
+    cost : float
+        Its terrain cost [normalised m].
+    """
+
+    path: object
+    poses: np.ndarray
+    cost: float
+
+
+@dataclass(frozen=True)
+class Steering:
+    """The exact connections the optimiser may use.
+
+    Attributes
+    ----------
+    to_pose : callable
+        ``(start, goal) -> list of paths`` between poses (x [m], y [m], theta
+        [rad]), shortest first: every candidate worth trying (for Dubins, all
+        six words, since the shortest one is often the one that collides).
+    to_point : callable
+        ``(start, point) -> list of paths`` from a pose to a point (x [m],
+        y [m]), any final heading, shortest first.
+    """
+
+    to_pose: Callable
+    to_point: Callable
+
+
+class PathOptimizer:
+    """Shortens a chain of pieces while it gets cheaper (module docstring).
+
+    Parameters
+    ----------
+    checker : ConnectionChecker
+    steering : Steering
+    free_end_heading : bool
+        Whether the path's last pose may end with any heading.
+    deadline : float
+        ``time.monotonic()`` after which it stops [s].
+    cancel : object, optional
+        Anything with ``is_set()``; it stops when set.
+    """
+
+    def __init__(self, checker: ConnectionChecker, steering: Steering, free_end_heading: bool,
+                 deadline: float, cancel=None) -> None:
+        self.checker = checker
+        self.steering = steering
+        self.free_end = free_end_heading
+        self.deadline = deadline
+        self.cancel = cancel
+        #: Connections tried, and kept [count].
+        self.tried = 0
+        self.kept = 0
+
+    def piece(self, path) -> Piece | None:
+        """A checked piece for a steering path, or None when it collides (or the path is None)."""
+        if path is None:
+            return None
+        poses = self.checker.sample(path)
+        cost = self.checker.cost(poses)
+        return Piece(path, poses, cost) if cost < math.inf else None
+
+    def out_of_time(self) -> bool:
+        """Whether the deadline has passed or the plan was cancelled."""
+        return time.monotonic() > self.deadline or (self.cancel is not None and self.cancel.is_set())
+
+    def run(self, pieces: list[Piece], rounds: int = 2) -> list[Piece]:
+        """The optimised chain (a new list); ``pieces`` is not changed.
+
+        Parameters
+        ----------
+        pieces : list of Piece
+        rounds : int
+            Most rounds of shortcuts then refinement; it stops sooner when a
+            round gains less than 0.1 %.
+        """
+        pieces = list(pieces)
+        for _ in range(rounds):
+            if self.out_of_time():
+                break
+            before = sum(p.cost for p in pieces)
+            pieces = self._shortcuts(pieces)
+            pieces = self._refine(pieces)
+            if sum(p.cost for p in pieces) > before * (1 - 1e-3):
+                break
+        return pieces
+
+    def _connect(self, start, end, last: bool):
+        if last and self.free_end:
+            return self.steering.to_point(start, end[:2])
+        return self.steering.to_pose(start, end)
+
+    def _try(self, start, end, last: bool, budget: float, candidates=None) -> Piece | None:
+        """The first free connection that costs less than ``budget`` [normalised m], or None."""
+        for path in candidates if candidates is not None else self._connect(start, end, last):
+            # No terrain costs less than 1 (normalised): a connection no shorter than the budget cannot win.
+            if path.length >= budget - 1e-9:
+                return None
+            self.tried += 1
+            piece = self.piece(path)
+            if piece is not None and piece.cost < budget - 1e-9:
+                return piece
+        return None
+
+    def _shortcuts(self, pieces: list[Piece]) -> list[Piece]:
+        i = 0
+        while i < len(pieces) - 1 and not self.out_of_time():
+            n = len(pieces)
+            costs = np.cumsum([0.0] + [p.cost for p in pieces])
+            # The farthest first, halving the gap, then every short gap (where most detours are undone).
+            gaps, gap = set(range(2, min(n - i, 8) + 1)), n - i
+            while gap > 8:
+                gaps.add(gap)
+                gap //= 2
+            for gap in sorted(gaps, reverse=True):
+                j = i + gap
+                piece = self._try(pieces[i].path.start, pieces[j - 1].path.end, j == n, costs[j] - costs[i])
+                if piece is not None:
+                    pieces[i:j] = [piece]
+                    self.kept += 1
+                    break
+            i += 1
+        return pieces
+
+    def _refine(self, pieces: list[Piece]) -> list[Piece]:
+        if len(pieces) < 2:
+            return pieces
+        # One sweep per scale: turns from a sixteenth of a circle, shifts across the path from half an
+        # action, both halving down to about 2 cm (most moves are refused on their length alone).
+        turn = math.pi / 8
+        shift = max(self.checker.reach / 2, 0.04)
+        while shift > 0.02 and not self.out_of_time():
+            for k in range(1, len(pieces)):
+                if self.out_of_time():
+                    break
+                x, y, theta = pieces[k].path.start
+                c, s = math.cos(theta), math.sin(theta)
+                variants = ((x, y, theta + turn), (x, y, theta - turn),
+                            (x - s * shift, y + c * shift, theta), (x + s * shift, y - c * shift, theta))
+                budget = pieces[k - 1].cost + pieces[k].cost
+                last = k == len(pieces) - 1
+                for pose in variants:
+                    into = self._connect(pieces[k - 1].path.start, pose, False)
+                    out = self._connect(pose, pieces[k].path.end, last)
+                    # Lengths first: most moves are refused without sampling anything.
+                    if not into or not out or into[0].length + out[0].length >= budget - 1e-9:
+                        continue
+                    before = self._try(None, None, False, budget - out[0].length, into)
+                    if before is None:
+                        continue
+                    after = self._try(None, None, last, budget - before.cost, out)
+                    if after is None:
+                        continue
+                    pieces[k - 1], pieces[k] = before, after
+                    self.kept += 1
+                    break
+            turn /= 2
+            shift /= 2
+        return pieces
