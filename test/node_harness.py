@@ -4,6 +4,10 @@ under test and a peer node that publishes its inputs and records its outputs.
 Worlds are small (10 x 4 m at 0.05 m, 200 x 80 cells) so each plan takes milliseconds.
 Every harness lives in its own namespace, so other processes on the same ROS domain (another test
 run, a demo) cannot talk to it; the node's relative topic names make that work.
+
+Nothing here waits a fixed time to conclude that something did not happen: ``Harness.flush``
+sends a marker whose status is known to come after every earlier one, and ``thread_cpu`` measures
+a thread's work in its own CPU time, which load on the machine does not stretch.
 """
 from __future__ import annotations
 
@@ -23,7 +27,19 @@ _NAMESPACES = itertools.count()
 def unique_namespace():
     """A namespace no other process or test uses."""
     return f"/node_test_{os.getpid()}_{next(_NAMESPACES)}"
+
+
 GOAL = (9.0, 1.0)
+_MARKERS = itertools.count(1)
+
+
+def thread_cpu(thread):
+    """CPU time [s] a live ``threading.Thread`` has used (Linux: its pthread CPU clock).
+
+    Unlike wall-clock time it grows only while the thread runs, not while a loaded machine keeps it
+    waiting, so a bound on it fails only when the thread does more work than it should.
+    """
+    return time.clock_gettime(time.pthread_getcpuclockid(thread.ident))
 
 
 def grid(blocks=(), width=WIDTH, height=HEIGHT, res=RES):
@@ -171,12 +187,45 @@ class Harness:
     def send_goal(self, x, y, yaw=0.0, frame="map"):
         self.goal_pub.publish(pose_msg(x, y, yaw, frame))
 
-    def expect_one_status(self, action, timeout=5.0, settle=0.1):
-        """Run ``action()``; return the single status it causes (fails on none or several)."""
+    def flush(self, timeout=10.0):
+        """Return once every status the node has published so far has arrived.
+
+        Waits until the planner's worker is idle (no pending request, no running plan: its statuses
+        are published), then sends a marker, a goal_pose with a NaN position, which the node refuses
+        at once (INVALID_INPUT) keeping its start, goal and any plan. The marker's status is
+        published after every earlier status on the same publisher, and a reliable subscription
+        delivers them in order, so when it arrives nothing earlier is still on its way. The marker's
+        status is removed from ``statuses``; whatever arrived before it stays.
+        """
+        from terrain_planner.conversions import pose_stamped
+
+        if self.planner is not None:
+            idle = lambda: self.planner._pending is None and self.planner._cancel is None  # noqa: E731
+            assert self.spin_until(idle, timeout), "the planner's worker is still busy"
+        n = len(self.statuses)
+        tag = float(1000 + next(_MARKERS))          # tells this marker's status from any other
+        msg = pose_stamped(0.0, tag, 0.0, "map")
+        msg.pose.position.x = math.nan
+        self.goal_pub.publish(msg)
+        mark = f"(nan, {tag}, 0.0)"
+        is_marker = lambda s: mark in s.message  # noqa: E731
+        assert self.spin_until(lambda: any(is_marker(s) for s in self.statuses[n:]), timeout), \
+            f"the flush marker got no status; got {[(s.code, s.message) for s in self.statuses[n:]]}"
+        k = next(i for i in range(n, len(self.statuses)) if is_marker(self.statuses[i]))
+        del self.statuses[k]
+        assert len(self.statuses) == k, \
+            f"statuses after the flush marker: {[(s.code, s.message) for s in self.statuses[k:]]}"
+
+    def expect_one_status(self, action, timeout=5.0, settle=None):
+        """Run ``action()``; return the single status it causes (fails on none or several).
+
+        After the first status, ``flush`` makes sure no second one is still on its way (``settle``
+        is accepted for old callers and ignored: no fixed wait decides that).
+        """
         n = len(self.statuses)
         action()
         assert self.spin_until(lambda: len(self.statuses) > n, timeout), "no planner_status arrived"
-        self.spin_for(settle)
+        self.flush()
         new = self.statuses[n:]
         assert len(new) == 1, f"expected one status, got {[(s.code, s.message) for s in new]}"
         return new[0]
