@@ -21,6 +21,12 @@
     goal_heading_tolerance: 0.7853981633974483
     anytime: false
     cost_model: integral           # integral | paper_eq5
+    # Beyond the paper: Dubins shots to the goal point, exact path optimisation, one finer level on
+    # small maps (grids of at most refine_grid_states states). paper_mode: true turns them all off.
+    analytic_expansion: true
+    optimize_path: true
+    refine_grid_states: 10000
+    paper_mode: false
     # Map handling (Nav2 conventions).
     occupied_threshold: 65
     allow_unknown: true

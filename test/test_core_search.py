@@ -1,5 +1,6 @@
 """A*, Dijkstra, terrain choices, multiresolution, budgets and typed errors."""
 
+import dataclasses
 import math
 import threading
 import time
@@ -25,8 +26,12 @@ def plan(world, start=START, goal=GOAL, **settings):
     return result
 
 
+#: The paper's method alone: no analytic shots, no optimisation, no extra level.
+PAPER = dict(paper_mode=True)
+
+
 def test_open_field_is_ten_straight_steps():
-    r = plan(world_with())
+    r = plan(world_with(), **PAPER)
     assert r.length == pytest.approx(8.978, abs=1e-3)
     assert list(r.actions) == [0] * 10
     assert r.generated_states == 31 and r.explored_states == 11
@@ -34,11 +39,19 @@ def test_open_field_is_ten_straight_steps():
     assert np.diff(r.times) == pytest.approx(np.full(10, 0.8978), abs=1e-4)
     gaps = np.hypot(*np.diff(r.path[:, :2], axis=0).T)
     assert gaps.max() <= 0.1
+    assert not r.shot and r.lattice_length == r.length and np.array_equal(r.lattice_path, r.path)
+
+
+def test_open_field_by_default_is_one_shot_to_the_goal_point():
+    r = plan(world_with())
+    assert r.shot and r.words == ["S"] and r.explored_states == 1
+    assert r.length == pytest.approx(9.0, abs=1e-9) and r.cost == pytest.approx(9.0, abs=1e-6)
+    assert r.path[-1, :2] == pytest.approx(GOAL, abs=1e-9)
 
 
 def test_dijkstra_explores_far_more_than_a_star():
-    astar = plan(world_with())
-    dijkstra = plan(world_with(), heuristic="none")
+    astar = plan(world_with(), **PAPER)
+    dijkstra = plan(world_with(), heuristic="none", **PAPER)
     assert dijkstra.cost == pytest.approx(astar.cost)
     assert dijkstra.generated_states > 10 * astar.generated_states
 
@@ -54,7 +67,7 @@ WORLDS = {
 @pytest.mark.parametrize("name", sorted(WORLDS))
 def test_admissible_heuristic_matches_dijkstra_exactly(name):
     world = WORLDS[name]
-    assert plan(world, heuristic="chebyshev").cost == plan(world, heuristic="none").cost
+    assert plan(world, heuristic="chebyshev", **PAPER).cost == plan(world, heuristic="none", **PAPER).cost
 
 
 #: How far above Dijkstra's cost the default heuristic may end, per world.  The Dubins wavefront is
@@ -70,16 +83,22 @@ def test_default_heuristic_stays_near_dijkstra(name):
 
 
 def test_detours_round_costly_terrain_when_cheaper():
-    r = plan(WORLDS["costly block"], heuristic="none")
-    inside = (r.path[:, 0] > 4) & (r.path[:, 0] < 7) & (r.path[:, 1] > 3.5) & (r.path[:, 1] < 6.5)
-    assert not inside.any()
-    assert r.cost == pytest.approx(r.length)
+    for mode in (PAPER, {}):
+        r = plan(WORLDS["costly block"], heuristic="none", **mode)
+        # The terrain integral samples every 4.5 cm (as the search costs its actions), so an
+        # optimised path along the block's edge may clip a corner by less than a sample.
+        inside = (r.path[:, 0] > 4.01) & (r.path[:, 0] < 6.99) & (r.path[:, 1] > 3.51) & (r.path[:, 1] < 6.49)
+        assert not inside.any()
+        assert r.cost == pytest.approx(r.length)
 
 
 def test_crosses_costly_terrain_when_cheaper():
-    r = plan(WORLDS["costly band"])
+    r = plan(WORLDS["costly band"], **PAPER)
     assert r.length == pytest.approx(8.978, abs=1e-3)   # straight through: the band spans the map
     assert r.cost == pytest.approx(r.length + 1.0 * 1.0, abs=0.05)  # 1 m of band at t = 2
+    r = plan(WORLDS["costly band"])
+    assert r.length == pytest.approx(9.0, abs=1e-3)     # straight through, to the goal point
+    assert r.cost == pytest.approx(r.length + 1.0 * 1.0, abs=0.05)
 
 
 def test_cost_is_normalised_by_the_cheapest_terrain():
@@ -91,14 +110,14 @@ def test_cost_is_normalised_by_the_cheapest_terrain():
 def test_multiresolution_threads_a_gap_the_coarse_lattice_cannot():
     world = world_with(bounds=(0, 0, 12, 6), obstacles=[box(6, 0, 6.3, 2.0), box(6, 2.4, 6.3, 6)])
     with pytest.raises(NoPathFound):
-        Planner(PlannerSettings(max_resolution=1)).plan(world, (1, 3, 0), (10, 3))
-    r = plan(world, start=(1, 3, 0), goal=(10, 3), max_resolution=3)
+        Planner(PlannerSettings(max_resolution=1, **PAPER)).plan(world, (1, 3, 0), (10, 3))
+    r = plan(world, start=(1, 3, 0), goal=(10, 3), max_resolution=3, **PAPER)
     assert r.resolution == 2
     assert [lv["found"] for lv in r.levels] == [False, True]
     assert [lv["outcome"] for lv in r.levels] == ["NO_PATH", "path"]
     # The failed level keeps its own statistics: the same as a plan that stops at level 1.
     with pytest.raises(NoPathFound) as only_one:
-        Planner(PlannerSettings(max_resolution=1)).plan(world, (1, 3, 0), (10, 3))
+        Planner(PlannerSettings(max_resolution=1, **PAPER)).plan(world, (1, 3, 0), (10, 3))
     failed = r.levels[0]
     assert failed["explored"] == only_one.value.explored_states > 0
     assert failed["generated"] == only_one.value.generated_states > failed["explored"]
@@ -111,8 +130,8 @@ def test_multiresolution_threads_a_gap_the_coarse_lattice_cannot():
 
 def test_anytime_keeps_the_cheapest_level():
     world = world_with(obstacles=[box(5, 3.0, 6, 7.0)])
-    first = plan(world, max_resolution=3)
-    anytime = plan(world, max_resolution=3, anytime=True, max_planning_time=30.0)
+    first = plan(world, max_resolution=3, **PAPER)
+    anytime = plan(world, max_resolution=3, anytime=True, max_planning_time=30.0, **PAPER)
     assert len(anytime.levels) == 3
     assert anytime.cost <= first.cost
     assert anytime.cost == min(lv["cost"] for lv in anytime.levels if lv["found"])
@@ -122,7 +141,11 @@ def test_goal_heading_is_met():
     goal = (10.0, 5.0, math.pi / 2)
     s = PlannerSettings(goal_heading=True, goal_heading_tolerance=0.2, max_resolution=2)
     r = Planner(s).plan(world_with(), START, goal)
-    assert abs(math.remainder(r.states[-1, 2] - math.pi / 2, 2 * math.pi)) <= 0.2 + 1e-9
+    assert_valid(r, world_with(), START, goal, s)
+    assert r.shot  # the path ends on the goal pose itself
+    assert r.path[-1] == pytest.approx(goal, abs=1e-9)
+    lattice = Planner(dataclasses.replace(s, **PAPER)).plan(world_with(), START, goal)
+    assert abs(math.remainder(lattice.path[-1, 2] - math.pi / 2, 2 * math.pi)) <= 0.2 + 1e-9
 
 
 def test_occupancy_grid_paths_avoid_occupied_cells():
@@ -141,7 +164,7 @@ def test_occupancy_grid_paths_avoid_occupied_cells():
 
 def test_expansion_budget_raises():
     with pytest.raises(PlanningTimeout, match="expansion budget"):
-        Planner(PlannerSettings(max_iterations=5, heuristic="none")).plan(world_with(), START, GOAL)
+        Planner(PlannerSettings(max_iterations=5, heuristic="none", **PAPER)).plan(world_with(), START, GOAL)
 
 
 def big_world():

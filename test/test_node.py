@@ -4,6 +4,7 @@ Each test gets its own rclpy context and executor (conftest), the PlannerNode an
 (node_harness.Harness) publishing maps/poses and recording plan, explored_states and status.
 """
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -35,7 +36,11 @@ def test_round_trip_avoids_obstacles(harness):
     status, path = _plan(h)
 
     assert status.code == PlannerStatus.SUCCESS
-    assert status.message.startswith(f"level 1: path, {status.explored_states} explored"), status.message
+    # The message says what each level tried found; its counts add up to the totals.
+    levels = re.findall(r"level (\d+): (\w+), (\d+) explored, (\d+) generated", status.message)
+    assert levels and levels[-1][1] == "path", status.message
+    assert sum(int(lv[2]) for lv in levels) == status.explored_states
+    assert sum(int(lv[3]) for lv in levels) == status.generated_states
     assert status.header.frame_id == "map" and path.header.frame_id == "map"
     assert status.resolution >= 1 and status.heuristic == "dubins"
     assert status.explored_states > 0 and status.generated_states >= status.explored_states
@@ -46,7 +51,7 @@ def test_round_trip_avoids_obstacles(harness):
     xy = path_xy(path)
     assert len(xy) > 10
     assert np.allclose(xy[0], START, atol=1e-6)
-    assert np.abs(xy[-1, :2] - GOAL).max() <= 0.5   # within the level-1 goal cell (dx / 2 = 0.45 m)
+    assert np.abs(xy[-1, :2] - GOAL).max() <= 1e-3  # a Dubins shot ends the path on the goal point
     assert max(np.hypot(*np.diff(xy[:, :2], axis=0).T)) <= 0.051  # dense and continuous
     assert blocked_along(path, data).size == 0, "path crosses an occupied cell"
     assert xy[:, 1].max() > 2.6, "the path must go round the block"
@@ -63,7 +68,8 @@ def test_round_trip_avoids_obstacles(harness):
     assert by_ns["explored"].color.b > 0.9 and by_ns["explored"].points
     assert by_ns["path"].type == Marker.CUBE_LIST and by_ns["path"].points
     assert by_ns["start"].type == Marker.ARROW and by_ns["goal"].type == Marker.CUBE
-    assert by_ns["goal"].scale.x == pytest.approx(2 * 0.4489, abs=1e-3)  # the level-1 goal cell
+    # The goal cell of the level that produced the path (dx = 0.8978 / i m).
+    assert by_ns["goal"].scale.x == pytest.approx(0.8978 / status.resolution, abs=1e-3)
 
 
 def test_prefers_cheap_terrain(harness):
@@ -83,12 +89,13 @@ def test_prefers_cheap_terrain(harness):
     costly_path = h.plan_for(costly)
     assert costly.code == PlannerStatus.SUCCESS
 
-    def in_band(path):
+    def in_band(path, margin=0.0):
         xy = path_xy(path)
-        return ((xy[:, 0] >= 4.5) & (xy[:, 0] <= 5.5) & (xy[:, 1] <= 3.0)).any()
+        return ((xy[:, 0] >= 4.5 + margin) & (xy[:, 0] <= 5.5 - margin) & (xy[:, 1] <= 3.0 - margin)).any()
 
     assert in_band(plain_path), "without cost the path should run straight through"
-    assert not in_band(costly_path), "with cost the path should avoid the band"
+    # The terrain integral samples every 4.5 cm: the optimised path may clip the band's corner by less.
+    assert not in_band(costly_path, margin=0.02), "with cost the path should avoid the band"
     assert costly.path_length > plain.path_length
     # Its cost is below what the straight path would cost through the band (1 m at cost 8).
     assert costly.path_cost < plain.path_length + 7.0
@@ -259,7 +266,7 @@ def test_explored_markers_capped(harness):
     from visualization_msgs.msg import Marker
 
     h = harness
-    h.start_planner(max_explored_markers=5, heuristic="none")
+    h.start_planner(max_explored_markers=5, heuristic="none", paper_mode=True)  # a search that explores
     h.send_map(map_msg())
     _plan(h)
     assert h.spin_until(lambda: h.markers, 2.0)

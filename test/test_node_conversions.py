@@ -140,7 +140,8 @@ def _result():
     from terrain_planner.world import OccupancyGrid, World
 
     world = World(None, (), OccupancyGrid(np.zeros((40, 100), np.int8), GridGeometry(100, 40, 0.1)))
-    return Planner(PlannerSettings(heuristic="none")).plan(world, (1.0, 1.0, 0.0), (8.0, 3.0))
+    # The paper's search: by default a Dubins shot from the start would end it at once.
+    return Planner(PlannerSettings(heuristic="none", paper_mode=True)).plan(world, (1.0, 1.0, 0.0), (8.0, 3.0))
 
 
 def test_markers_layout_and_cap():

@@ -4,6 +4,7 @@ The expectations here do not come from the code under test: the PGM files are pa
 of numpy below, cell values are the hand-computed map_server results for known grey values, and paths
 are checked against that independent reading of the original map with the independent validator.
 """
+import dataclasses
 import json
 import math
 import shutil
@@ -306,17 +307,22 @@ def test_queries_are_read():
 
 @pytest.fixture(scope="module")
 def planned():
-    """Every query of both scenarios planned with the mask and with the mask left out."""
+    """Every query of both scenarios planned with the mask and with the mask left out, by default
+    (``masked``, ``blind``) and by the paper's method alone (``paper_masked``, ``paper_blind``)."""
     out = {}
     for name, path in SCENARIOS.items():
         scenario = load_scenario(path)
         data = dict(scenario.raw)
         data.pop("terrain_mask")
         blind = scenario_from_dict(data, path.parent, path)
+        paper = dataclasses.replace(scenario.settings, paper_mode=True)
         for q in scenario.queries:
-            with_mask = Planner(scenario.settings).plan(scenario.world, q.start, q.goal)
-            no_mask = Planner(blind.settings).plan(blind.world, q.start, q.goal)
-            out[name, q.name] = SimpleNamespace(scenario=scenario, query=q, masked=with_mask, blind=no_mask)
+            out[name, q.name] = SimpleNamespace(
+                scenario=scenario, query=q, paper=paper,
+                masked=Planner(scenario.settings).plan(scenario.world, q.start, q.goal),
+                blind=Planner(blind.settings).plan(blind.world, q.start, q.goal),
+                paper_masked=Planner(paper).plan(scenario.world, q.start, q.goal),
+                paper_blind=Planner(paper).plan(blind.world, q.start, q.goal))
     return out
 
 
@@ -330,7 +336,7 @@ def test_every_path_is_clear_of_the_original_map(planned, key):
     map_name = key[0].split("_")[0]
     world, allow_unknown = original_world(map_name, case.scenario.raw["map"]["allow_unknown"])
     s = case.scenario.settings
-    for result in (case.masked, case.blind):
+    for result in (case.masked, case.blind, case.paper_masked, case.paper_blind):
         half = result.goal_half_width
         problems = validate_path(result.path, case.query.start, case.query.goal, half,
                                  s.vehicle.min_turning_radius, world, allow_unknown=allow_unknown)
@@ -358,22 +364,46 @@ def test_each_scenario_has_an_avoided_and_a_crossed_zone():
         assert any(k[0] == name for k in AVOIDS) and any(k[0] == name for k in CROSSES)
 
 
+# The zone choices below are the lattice's, as the scenarios were designed for it (the paper's
+# method).  The default planner then optimises the path, which may cut a zone's corner or take
+# another route when that is quicker: test_optimised_paths_are_no_slower checks that it is.
+
+
 @pytest.mark.parametrize("key", AVOIDS, ids=lambda k: f"{k[0]}-{k[1]}")
 def test_slow_zone_avoided_when_going_round_is_quicker(planned, key):
     case = planned[key]
     box = _expect(key)["avoids_slow"]
     limit, placement = slow_cells(key[0])
     # Without the mask the planner drives through the zone; with it, it goes round ...
-    assert in_slow_zone(case.blind.path, box, limit, placement) > 0
-    assert in_slow_zone(case.masked.path, box, limit, placement) == 0
-    assert case.masked.length > case.blind.length
+    assert in_slow_zone(case.paper_blind.path, box, limit, placement) > 0
+    assert in_slow_zone(case.paper_masked.path, box, limit, placement) == 0
+    assert case.paper_masked.length > case.paper_blind.length
     # ... and going round is quicker under the speed limits than the mask-blind path.
     v = case.scenario.settings.vehicle.velocity
-    t_round = travel_time(case.masked.path, limit, placement, v)
-    t_through = travel_time(case.blind.path, limit, placement, v)
+    t_round = travel_time(case.paper_masked.path, limit, placement, v)
+    t_through = travel_time(case.paper_blind.path, limit, placement, v)
     assert t_round < t_through
     # The planner's cost is that travel time (times v): the mask's cheapest cells have no limit.
-    assert case.masked.cost == pytest.approx(t_round * v, rel=0.02)
+    assert case.paper_masked.cost == pytest.approx(t_round * v, rel=0.02)
+
+
+@pytest.mark.parametrize("key", all_queries(), ids=lambda k: f"{k[0]}-{k[1]}")
+def test_optimised_paths_are_no_slower(planned, key):
+    """Under the speed limits, recomputed from the mask: the default path is no slower than the
+    lattice's (which may end short of the goal point), nor (beyond 1 %) than the mask-blind default
+    path, and its cost is that time."""
+    case = planned[key]
+    limit, placement = slow_cells(key[0])
+    v = case.scenario.settings.vehicle.velocity
+    t = travel_time(case.masked.path, limit, placement, v)
+    # The lattice's path may stop short of the goal point, anywhere in the goal square.
+    short = math.dist(case.paper_masked.path[-1, :2], case.query.goal[:2])
+    assert t <= (travel_time(case.paper_masked.path, limit, placement, v) + short / v) * (1 + 1e-3)
+    # The optimisation is local: a mask-blind path may happen to be a little quicker (0.12 % on
+    # across_the_staging_area), never by much.
+    assert t <= travel_time(case.blind.path, limit, placement, v) * 1.01
+    assert case.masked.cost == pytest.approx(t * v, rel=0.02)
+    assert case.masked.cost <= case.masked.lattice_cost + 1e-9
 
 
 @pytest.mark.parametrize("key", CROSSES, ids=lambda k: f"{k[0]}-{k[1]}")
@@ -381,9 +411,9 @@ def test_slow_zone_crossed_when_going_round_is_not_quicker(planned, key):
     case = planned[key]
     box = _expect(key)["crosses_slow"]
     limit, placement = slow_cells(key[0])
-    assert in_slow_zone(case.masked.path, box, limit, placement) > 0
+    assert in_slow_zone(case.paper_masked.path, box, limit, placement) > 0
     v = case.scenario.settings.vehicle.velocity
-    t_cross = travel_time(case.masked.path, limit, placement, v)
+    t_cross = travel_time(case.paper_masked.path, limit, placement, v)
     # Forbid the zone: the best way round must take longer than crossing.
     world = case.scenario.world
     grid = world.terrain.cost_grid
@@ -398,7 +428,7 @@ def test_slow_zone_crossed_when_going_round_is_not_quicker(planned, key):
     closed = World(None, (), world.occupancy, occupied_threshold=s["occupied_threshold"],
                    allow_unknown=s["allow_unknown"], terrain=TerrainModel((), CostGrid(costs, g)))
     try:
-        detour = Planner(case.scenario.settings).plan(closed, case.query.start, case.query.goal)
+        detour = Planner(case.paper).plan(closed, case.query.start, case.query.goal)
     except NoPathFound:
         return  # no way round at all
     assert in_slow_zone(detour.path, box, limit, placement) == 0

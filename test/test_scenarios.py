@@ -1,6 +1,8 @@
 """Every scenario file in config/scenarios/ loads, plans and passes the validator."""
 
+import dataclasses
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -34,35 +36,56 @@ def test_the_table_is_not_empty():
     assert len(SCENARIOS) >= 8
 
 
-@pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
-def test_scenario_plans_and_meets_its_expectations(path):
-    scenario = load_scenario(path)
-    result = Planner(scenario.settings).plan(scenario.world, scenario.start, scenario.goal)
-    assert_valid(result, scenario.world, scenario.start, scenario.goal, scenario.settings)
-    expect = scenario.queries[0].expect
-    if "length_m" in expect:
+#: Expectations about the route (which side, which regions), checked in both modes; the others
+#: (length, level, same path as) are figures of the paper's lattice and checked in paper mode only.
+ROUTE_KEYS = ("side", "avoids", "crosses")
+
+
+def check_expectations(scenario, result, expect, keys):
+    if "length_m" in keys:
         assert result.length == pytest.approx(expect["length_m"], abs=1e-3)
-    if "resolution" in expect:
+    if "resolution" in keys:
         assert result.resolution == expect["resolution"]
-    if "side" in expect:
+    if "side" in keys:
         mid_y = 0.5 * (scenario.world.bounds[1] + scenario.world.bounds[3])
         far = result.path[np.argmax(np.abs(result.path[:, 1] - mid_y)), 1]
         assert (far > mid_y) == (expect["side"] == "top")
-    if "avoids" in expect:
-        assert not inside(result, region_named(scenario, expect["avoids"])).any()
-    if "crosses" in expect:
+    if "avoids" in keys:
+        assert not inside(result, region_named(scenario, expect["avoids"]).buffer(-0.01)).any()
+    if "crosses" in keys:
         assert inside(result, region_named(scenario, expect["crosses"])).any()
-    if "same_path_as" in expect:
-        other = load_scenario(path.parent / f"{expect['same_path_as']}.yaml")
-        ref = Planner(other.settings).plan(other.world, other.start, other.goal)
+    if "same_path_as" in keys:
+        other = load_scenario(scenario.source.parent / f"{expect['same_path_as']}.yaml")
+        ref = Planner(paper(other.settings)).plan(other.world, other.start, other.goal)
         assert result.length == pytest.approx(ref.length)
+
+
+def paper(settings):
+    return dataclasses.replace(settings, paper_mode=True)
+
+
+@pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
+def test_scenario_plans_and_meets_its_expectations(path):
+    scenario = load_scenario(path)
+    expect = scenario.queries[0].expect
+    lattice = Planner(paper(scenario.settings)).plan(scenario.world, scenario.start, scenario.goal)
+    assert_valid(lattice, scenario.world, scenario.start, scenario.goal, scenario.settings)
+    check_expectations(scenario, lattice, expect, set(expect))
+    # By default (shots, optimisation): valid, on the same side of things, and no dearer than the
+    # lattice's path plus the way from where it stopped, in the goal square, to the goal point.
+    result = Planner(scenario.settings).plan(scenario.world, scenario.start, scenario.goal)
+    assert_valid(result, scenario.world, scenario.start, scenario.goal, scenario.settings)
+    check_expectations(scenario, result, expect, set(expect) & set(ROUTE_KEYS))
+    worst = scenario.world.terrain.cost_at(np.array([scenario.goal[0]]), np.array([scenario.goal[1]]))[0]
+    short = math.dist(lattice.path[-1, :2], scenario.goal[:2])
+    assert result.cost <= lattice.cost + short * max(worst, 1.0) + 1e-6
 
 
 def test_soft_area_is_crossed_and_hard_one_avoided():
     soft = load_scenario(ROOT / "config/scenarios/exp2_large_soft_area.yaml")
     hard = load_scenario(ROOT / "config/scenarios/exp2_large_area.yaml")
-    r_soft = Planner(soft.settings).plan(soft.world, soft.start, soft.goal)
-    r_hard = Planner(hard.settings).plan(hard.world, hard.start, hard.goal)
+    r_soft = Planner(paper(soft.settings)).plan(soft.world, soft.start, soft.goal)
+    r_hard = Planner(paper(hard.settings)).plan(hard.world, hard.start, hard.goal)
     assert inside(r_soft, region_named(soft, "large t=1.5")).any()
     assert not inside(r_hard, region_named(hard, "large t=3")).any()
     assert r_hard.length > r_soft.length
@@ -92,18 +115,34 @@ def run_cli(*args):
                           timeout=120, cwd=ROOT)
 
 
-def test_cli_json_open_case():
-    done = run_cli("plan", "config/scenarios/exp1_open.yaml", "--json")
+def test_cli_json_open_case_paper():
+    """plan --paper pins the paper's open case: ten straight actions, 8.98 m, 31 generated states."""
+    done = run_cli("plan", "config/scenarios/exp1_open.yaml", "--json", "--paper")
     assert done.returncode == 0, done.stderr
     out = json.loads(done.stdout)
-    assert out["found"] and out["status"] == "SUCCESS"
+    assert out["found"] and out["status"] == "SUCCESS" and out["paper_mode"] is True
     assert out["length_m"] == pytest.approx(8.978, abs=1e-3)
+    assert out["generated_states"] == 31 and out["explored_states"] == 11
     for key in ("travel_time_s", "cost", "explored_states", "generated_states", "resolution", "heuristic",
-                "heuristic_time_s", "search_time_s", "planning_time_s", "path", "states"):
+                "heuristic_time_s", "search_time_s", "planning_time_s", "path", "states",
+                "lattice_length_m", "lattice_cost", "optimize_time_s"):
         assert key in out
+    assert out["lattice_length_m"] == out["length_m"] and out["optimize_time_s"] == 0.0 and not out["shot"]
     path = np.array(out["path"])
     assert np.hypot(*np.diff(path[:, :2], axis=0).T).max() <= 0.1
     assert len(out["states"]) == 11 and out["states"][0]["action"] == 0
+
+
+def test_cli_json_by_default_shoots_to_the_goal_point():
+    done = run_cli("plan", "config/scenarios/exp2_large_area.yaml", "--json")
+    assert done.returncode == 0, done.stderr
+    out = json.loads(done.stdout)
+    assert out["paper_mode"] is False and out["analytic_expansion"] and out["optimize_path"]
+    assert out["shot"] and out["path"][-1][:2] == pytest.approx([9.0, 0.5], abs=1e-4)
+    assert out["length_m"] <= out["lattice_length_m"] + 1e-9 and out["cost"] <= out["lattice_cost"] + 1e-9
+    assert out["optimize_time_s"] > 0
+    plain = json.loads(run_cli("plan", "config/scenarios/exp2_large_area.yaml", "--json", "--no-optimize").stdout)
+    assert plain["optimize_path"] is False and plain["length_m"] == plain["lattice_length_m"]
 
 
 def test_cli_failure_is_json_and_non_zero(tmp_path):

@@ -40,6 +40,9 @@ def result_json(result: PlanResult | None, scenario: Scenario, error: PlannerErr
         "resolution": result.resolution, "heuristic": result.heuristic, "cost_model": s.cost_model,
         "heuristic_time_s": result.heuristic_time, "search_time_s": result.search_time,
         "planning_time_s": result.planning_time, "step_m": result.step, "levels": result.levels,
+        "lattice_length_m": result.lattice_length, "lattice_cost": result.lattice_cost,
+        "optimize_time_s": result.optimize_time, "shot": result.shot, "words": result.words,
+        "paper_mode": s.paper_mode, "analytic_expansion": s.uses_shots, "optimize_path": s.optimizes,
         "path": result.path.round(4).tolist(),
         "states": [{"x": float(x), "y": float(y), "theta": float(t), "time_s": float(ts),
                     "action": int(result.actions[n]) if n < len(result.actions) else None}
@@ -57,6 +60,12 @@ def _apply_overrides(scenario: Scenario, args) -> Scenario:
         changes["cost_model"] = args.cost_model
     if getattr(args, "anytime", False):
         changes["anytime"] = True
+    if getattr(args, "paper", False):
+        changes["paper_mode"] = True
+    if getattr(args, "no_analytic_expansion", False):
+        changes["analytic_expansion"] = False
+    if getattr(args, "no_optimize", False):
+        changes["optimize_path"] = False
     return scenario.with_settings(**changes) if changes else scenario
 
 
@@ -91,6 +100,10 @@ def cmd_plan(args) -> int:
         print(f"{scenario.name}{' / ' + args.query if args.query else ''}: path found with {result.heuristic} "
               f"heuristic at resolution {result.resolution}")
         print(f"  length {result.length:.2f} m, travel time {result.travel_time:.2f} s, cost {result.cost:.2f}")
+        if result.optimize_time or result.shot:
+            print(f"  lattice path {result.lattice_length:.2f} m, cost {result.lattice_cost:.2f}; "
+                  f"{'ends with a shot to the goal; ' if result.shot else ''}"
+                  f"optimised in {result.optimize_time * 1000:.1f} ms")
         print(f"  explored {result.explored_states} states, generated {result.generated_states}, "
               f"planning {result.planning_time * 1000:.1f} ms (heuristic {result.heuristic_time * 1000:.1f} ms, "
               f"search {result.search_time * 1000:.1f} ms)")
@@ -108,7 +121,7 @@ def cmd_reproduce(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     rows = []
     for name in PAPER_SCENARIOS:
-        base = load_scenario(scenario_dir / f"{name}.yaml")
+        base = load_scenario(scenario_dir / f"{name}.yaml").with_settings(paper_mode=True)
         paper = base.raw.get("paper", {})
         heuristics = ("manhattan", "dubins", "reeds_shepp", "none") if name.startswith("exp1") else ("dubins", "none")
         for cost_model in COST_MODELS:
@@ -169,6 +182,10 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--max-resolution", type=int, help="highest resolution level i")
     plan.add_argument("--cost-model", choices=COST_MODELS)
     plan.add_argument("--anytime", action="store_true", help="keep refining while time lasts")
+    plan.add_argument("--paper", action="store_true",
+                      help="the paper's method unchanged: no analytic shots, no optimisation, no extra level")
+    plan.add_argument("--no-analytic-expansion", action="store_true", help="no Dubins shots to the goal")
+    plan.add_argument("--no-optimize", action="store_true", help="publish the lattice path as searched")
     plan.add_argument("--query", metavar="NAME", help="plan the scenario's query NAME instead of its main pair")
     plan.add_argument("--json", action="store_true", help="print one JSON object")
     plan.add_argument("--plot", metavar="OUT.png", help="draw the result")

@@ -551,7 +551,9 @@ def status_from_result(result, heuristic: str, frame_id: str, stamp, message: st
         explored_states=_count(result.explored_states), generated_states=_count(result.generated_states),
         resolution=_count(result.resolution), planning_time=float(result.planning_time),
         path_length=float(result.length), path_cost=float(result.cost),
-        travel_time=float(result.travel_time), heuristic=str(result.heuristic or heuristic))
+        travel_time=float(result.travel_time), heuristic=str(result.heuristic or heuristic),
+        lattice_length=float(result.lattice_length), lattice_cost=float(result.lattice_cost),
+        optimize_time=float(result.optimize_time))
 
 
 #: Code -> name of every PlannerStatus constant, read from the message definition itself.

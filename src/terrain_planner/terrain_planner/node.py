@@ -112,6 +112,12 @@ def parameter_specs() -> tuple[ParamSpec, ...]:
                   "Keep refining to finer levels while time lasts and return the cheapest path."),
         ParamSpec("cost_model", "integral", "Ranking of states: integral of the terrain cost "
                   "(optimal) or the paper's eq. 5 as printed.", choices=COST_MODELS),
+        ParamSpec("analytic_expansion", True, "Try exact Dubins shots to the goal during the search; the path "
+                  "then ends at the goal point (integral cost model only)."),
+        ParamSpec("optimize_path", True, "Replace the lattice path by cheaper exact Dubins connections."),
+        ParamSpec("refine_grid_states", 10_000, "Also search the next finer level, keeping the cheaper path, "
+                  "when its grid has at most this many states [states]; 0 = off.", (0, 2 ** 31 - 1)),
+        ParamSpec("paper_mode", False, "The paper's method unchanged: no shots, no optimisation, no extra level."),
         ParamSpec("occupied_threshold", 65, "Map cells with a value >= this are obstacles [0..100 scale].",
                   (1, 100)),
         ParamSpec("allow_unknown", True, "Whether unknown (-1) map cells may be driven through "
@@ -161,7 +167,9 @@ def settings_from_parameters(values: dict) -> PlannerSettings:
         max_planning_time=float(values["max_planning_time"]), max_iterations=int(values["max_iterations"]),
         max_grid_states=int(values["max_grid_states"]), goal_tolerance=float(values["goal_tolerance"]), goal_heading=bool(values["use_goal_heading"]),
         goal_heading_tolerance=float(values["goal_heading_tolerance"]), anytime=bool(values["anytime"]),
-        cost_model=str(values["cost_model"]))
+        cost_model=str(values["cost_model"]), analytic_expansion=bool(values["analytic_expansion"]),
+        optimize_path=bool(values["optimize_path"]), refine_grid_states=int(values["refine_grid_states"]),
+        paper_mode=bool(values["paper_mode"]))
 
 
 def map_options_from_parameters(values: dict) -> MapOptions:
@@ -188,7 +196,9 @@ def parameters_from_settings(settings: PlannerSettings) -> list[Parameter]:
                   goal_tolerance=float(settings.goal_tolerance),
                   use_goal_heading=bool(settings.goal_heading),
                   goal_heading_tolerance=float(settings.goal_heading_tolerance),
-                  anytime=bool(settings.anytime), cost_model=settings.cost_model)
+                  anytime=bool(settings.anytime), cost_model=settings.cost_model,
+                  analytic_expansion=bool(settings.analytic_expansion), optimize_path=bool(settings.optimize_path),
+                  refine_grid_states=int(settings.refine_grid_states), paper_mode=bool(settings.paper_mode))
     return [Parameter(name, value=value) for name, value in values.items()]
 
 
@@ -626,7 +636,9 @@ class PlannerNode(Node):
         levels = describe_levels(result.levels)
         self.get_logger().info(
             f"request #{request.seq}: SUCCESS at resolution {result.resolution} ({levels}): "
-            f"length {result.length:.3f} m, cost {result.cost:.3f}, travel time {result.travel_time:.3f} s, "
+            f"length {result.length:.3f} m, cost {result.cost:.3f} (lattice {result.lattice_length:.3f} m, "
+            f"{result.lattice_cost:.3f}; optimised in {result.optimize_time:.3f} s), "
+            f"travel time {result.travel_time:.3f} s, "
             f"explored {result.explored_states}, generated {result.generated_states}, "
             f"{result.planning_time:.3f} s (heuristics {result.heuristic_time:.3f} s)")
         self.last_plan = PlanRecord(request, world, result, half)

@@ -5,10 +5,13 @@ the end if there is one), each an exact steering path between two poses.  Two
 passes then replace pieces by exact steering connections (Dubins by default):
 
 1. **Shortcuts.**  From each pose, connect to a later pose of the chain,
-   trying the farthest first and halving the gap, and replace the pieces in
-   between when the connection is free and costs less than they do.
-2. **Refinement.**  Turn each intermediate pose, or shift it across the
-   path, re-connecting its two neighbours, when that lowers the cost; one
+   trying the farthest first and halving the gap, then every gap up to 8,
+   and replace the pieces in between when the connection is free and costs
+   no more than they do (equal cost still merges pieces).  The first round
+   uses gaps up to 8 only, so the path's own route is optimised before a
+   far connection (through a slow zone, say) may replace it.
+2. **Refinement.**  Turn each intermediate pose, or shift it across or
+   along the path, re-connecting its two neighbours, when that lowers the cost; one
    sweep per scale, the scale halving from a sixteenth of a turn and half an
    action down to about 2 cm.
 
@@ -121,13 +124,15 @@ class PathOptimizer:
             round gains less than 0.1 %.
         """
         pieces = list(pieces)
-        for _ in range(rounds):
+        for round_ in range(rounds):
             if self.out_of_time():
                 break
             before = sum(p.cost for p in pieces)
-            pieces = self._shortcuts(pieces)
+            # The first round keeps to the path's own route (short gaps only), so a cheaper far
+            # connection through a slow zone cannot pre-empt the route round it being optimised.
+            pieces = self._shortcuts(pieces, local=round_ == 0)
             pieces = self._refine(pieces)
-            if sum(p.cost for p in pieces) > before * (1 - 1e-3):
+            if round_ > 0 and sum(p.cost for p in pieces) > before * (1 - 1e-3):
                 break
         return pieces
 
@@ -136,31 +141,34 @@ class PathOptimizer:
             return self.steering.to_point(start, end[:2])
         return self.steering.to_pose(start, end)
 
-    def _try(self, start, end, last: bool, budget: float, candidates=None) -> Piece | None:
-        """The first free connection that costs less than ``budget`` [normalised m], or None."""
+    def _try(self, start, end, last: bool, budget: float, candidates=None, slack: float = -1e-9) -> Piece | None:
+        """The first free connection that costs less than ``budget + slack`` [normalised m], or None."""
         for path in candidates if candidates is not None else self._connect(start, end, last):
             # No terrain costs less than 1 (normalised): a connection no shorter than the budget cannot win.
-            if path.length >= budget - 1e-9:
+            if path.length >= budget + slack:
                 return None
             self.tried += 1
             piece = self.piece(path)
-            if piece is not None and piece.cost < budget - 1e-9:
+            if piece is not None and piece.cost < budget + slack:
                 return piece
         return None
 
-    def _shortcuts(self, pieces: list[Piece]) -> list[Piece]:
+    def _shortcuts(self, pieces: list[Piece], local: bool = False) -> list[Piece]:
         i = 0
         while i < len(pieces) - 1 and not self.out_of_time():
             n = len(pieces)
             costs = np.cumsum([0.0] + [p.cost for p in pieces])
             # The farthest first, halving the gap, then every short gap (where most detours are undone).
             gaps, gap = set(range(2, min(n - i, 8) + 1)), n - i
-            while gap > 8:
+            while gap > 8 and not local:
                 gaps.add(gap)
                 gap //= 2
             for gap in sorted(gaps, reverse=True):
                 j = i + gap
-                piece = self._try(pieces[i].path.start, pieces[j - 1].path.end, j == n, costs[j] - costs[i])
+                # A connection that costs the same is kept too: fewer pieces leave the refinement room
+                # (a straight run of lattice actions becomes one piece whose end can then move).
+                piece = self._try(pieces[i].path.start, pieces[j - 1].path.end, j == n, costs[j] - costs[i],
+                                  slack=1e-9)
                 if piece is not None:
                     pieces[i:j] = [piece]
                     self.kept += 1
@@ -171,8 +179,8 @@ class PathOptimizer:
     def _refine(self, pieces: list[Piece]) -> list[Piece]:
         if len(pieces) < 2:
             return pieces
-        # One sweep per scale: turns from a sixteenth of a circle, shifts across the path from half an
-        # action, both halving down to about 2 cm (most moves are refused on their length alone).
+        # One sweep per scale: turns from a sixteenth of a circle, shifts across and along the path from
+        # half an action, both halving down to about 2 cm (most moves are refused on their length alone).
         turn = math.pi / 8
         shift = max(self.checker.reach / 2, 0.04)
         while shift > 0.02 and not self.out_of_time():
@@ -182,7 +190,8 @@ class PathOptimizer:
                 x, y, theta = pieces[k].path.start
                 c, s = math.cos(theta), math.sin(theta)
                 variants = ((x, y, theta + turn), (x, y, theta - turn),
-                            (x - s * shift, y + c * shift, theta), (x + s * shift, y - c * shift, theta))
+                            (x - s * shift, y + c * shift, theta), (x + s * shift, y - c * shift, theta),
+                            (x + c * shift, y + s * shift, theta), (x - c * shift, y - s * shift, theta))
                 budget = pieces[k - 1].cost + pieces[k].cost
                 last = k == len(pieces) - 1
                 for pose in variants:

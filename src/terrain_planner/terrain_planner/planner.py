@@ -369,18 +369,23 @@ class Planner:
         pieces = lattice_pieces(outcome, lattice)
         lattice_path = _sample_pieces([p.path for p in pieces], s.path_spacing, states[:1])
         lattice_length = sum(p.path.length for p in pieces)
-        final, cost, optimize_time = pieces, outcome.cost, 0.0
+        final, cost, optimize_time, lattice_cost = pieces, outcome.cost, 0.0, outcome.cost
         if s.optimizes:
             started = time.perf_counter()
             checker = _checker(world, lattice)
-            chain = [Piece(p.path, checker.sample(p.path), 0.0) for p in pieces]
-            for piece in chain:
-                piece.cost = checker.cost(piece.poses)
-            steering = Steering(lambda a, b: sorted(dubins_words(a, b, rho), key=lambda w: w.length),
-                                lambda a, p: [shortest_path_to_point(a, p, rho)])
-            free_end = s.goal_heading is False
-            optimizer = PathOptimizer(checker, steering, free_end, budget.deadline, cancel)
+            rho_steer = rho
+            steering = Steering(lambda a, b: sorted(dubins_words(a, b, rho_steer), key=lambda w: w.length),
+                                lambda a, p: [shortest_path_to_point(a, p, rho_steer)])
+            optimizer = PathOptimizer(checker, steering, not s.goal_heading, budget.deadline, cancel)
+            chain = _checked(pieces, checker)
+            lattice_cost = sum(p.cost for p in chain)
             final = optimizer.run(chain)
+            alternative = outcome.alternative
+            # The runner-up may be another route: optimise it too when it is not far dearer.
+            if alternative is not None and alternative.cost <= 1.25 * outcome.cost:
+                other = optimizer.run(_checked(lattice_pieces(outcome.alternative, lattice), checker))
+                if sum(p.cost for p in other) < sum(p.cost for p in final) - 1e-9:
+                    final = other
             cost = sum(p.cost for p in final)
             optimize_time = time.perf_counter() - started
             if cancel is not None and cancel.is_set():  # a cancel that came while optimising still cancels
@@ -397,8 +402,8 @@ class Planner:
             levels=levels, tree=outcome.tree, heuristic_time=total_heur,
             search_time=total_search, planning_time=budget.elapsed(), step=lattice.step, rho=rho,
             goal_half_width=s.goal_half_width(lattice.level), lattice_path=lattice_path,
-            lattice_length=lattice_length, lattice_cost=outcome.cost if final is pieces else
-            sum(p.cost for p in chain), optimize_time=optimize_time, shot=outcome.shot is not None,
+            lattice_length=lattice_length, lattice_cost=lattice_cost, optimize_time=optimize_time,
+            shot=outcome.shot is not None,
             words=[p.path.word for p in final])
 
 
@@ -411,6 +416,15 @@ def lattice_pieces(outcome, lattice: Lattice) -> list[Piece]:
     if outcome.shot is not None and outcome.shot.word:
         pieces.append(Piece(outcome.shot, None, 0.0))
     return pieces
+
+
+def _checked(pieces: list[Piece], checker: ConnectionChecker) -> list[Piece]:
+    """The pieces sampled and costed by the checker (the optimiser's starting chain)."""
+    out = []
+    for piece in pieces:
+        poses = checker.sample(piece.path)
+        out.append(Piece(piece.path, poses, checker.cost(poses)))
+    return out
 
 
 def _checker(world: World, lattice: Lattice) -> ConnectionChecker:

@@ -52,7 +52,15 @@ def plot_plan(path, world, start, goal, result=None, goal_half_width=None, title
         if len(arcs) > max_arcs:
             arcs = arcs[np.linspace(0, len(arcs) - 1, max_arcs).astype(int)]
         ax.add_collection(LineCollection(arcs, colors="tab:blue", linewidths=0.5, alpha=0.7, zorder=3))
-        ax.plot(result.path[:, 0], result.path[:, 1], color="goldenrod", lw=1.0, zorder=4)
+        lattice = result.lattice_path
+        if lattice is not None and not np.array_equal(lattice, result.path):
+            ax.plot(lattice[:, 0], lattice[:, 1], color="goldenrod", lw=1.0, ls="--", zorder=4,
+                    label=f"lattice {result.lattice_length:.2f} m")
+            ax.plot(result.path[:, 0], result.path[:, 1], color="crimson", lw=1.6, zorder=4,
+                    label=f"optimised {result.length:.2f} m")
+            ax.legend(loc="upper right", fontsize=7)
+        else:
+            ax.plot(result.path[:, 0], result.path[:, 1], color="goldenrod", lw=1.0, zorder=4)
         ax.scatter(result.states[:, 0], result.states[:, 1], marker="s", s=22, c="yellow",
                    edgecolors="black", linewidths=0.4, zorder=5)
     if goal_half_width is not None:

@@ -33,9 +33,11 @@ stops early only when a candidate is within ``Shots.tolerance`` of the lower
 bound every path obeys (the Dubins length from the start, since no terrain
 costs less than 1), and a candidate ends it when the lattice cannot reach the
 goal region at all.  Shots are tried more often as the search nears the goal,
-as in Nav2's Smac planner: every max(1, h_min / (ratio x step)) expansions,
-h_min the least h so far, from states whose h is at most ``max_length``, and
-always from the start.
+as in Nav2's Smac planner: every max(1, d_min / (ratio x step)) expansions,
+d_min the least distance to the goal so far, from states at most
+``max_length`` from it, never more than one shot per four expansions (a goal
+walled in must not turn the search into a shot per state), and always from
+the start.
 
 Costs are kept as integers (micrometres, rounded up) so that equal-cost paths tie exactly
 and the order of exploration is reproducible.  Ties in f go to the deeper
@@ -121,9 +123,10 @@ class Shots:
     checker : ConnectionChecker
         Collision and cost of a shot, with the level's maps and spacing.
     ratio : float
-        Shots come every max(1, h_min / (ratio x step)) expansions.
+        Shots come every max(1, d_min / (ratio x step)) expansions, d_min the
+        least distance to the goal so far [m].
     max_length : float
-        Shots are tried only from states whose heuristic is at most this [m]
+        Shots are tried only from states at most this far from the goal [m]
         (and always from the start): far shots are long to check and rarely free.
     tolerance : float
         A candidate within this fraction of the lower bound ends the search.
@@ -185,6 +188,9 @@ class SearchOutcome:
     shot : DubinsPath or None
         The analytic shot from the last state to the goal, when the path
         ends with one (its cost is in ``cost``).
+    alternative : SearchOutcome or None
+        The runner-up of the lattice's own path and the best shot, when they
+        differ: possibly another route, worth optimising too.
     """
 
     states: np.ndarray
@@ -195,6 +201,7 @@ class SearchOutcome:
     tree: np.ndarray = field(repr=False)
     search_time: float = 0.0
     shot: DubinsPath | None = None
+    alternative: "SearchOutcome | None" = field(default=None, repr=False)
 
 
 def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic,
@@ -285,9 +292,7 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     candidate = None
     if shots is not None:
         accept = math.floor(shots.lower_bound(start) * (1 + shots.tolerance) * COST_SCALE)
-        step_scaled = step * COST_SCALE
-        shot_reach = shots.max_length * COST_SCALE
-        h_min = h0
+        d_min = math.inf
         since_shot = 0
         shot_every = 1
     while open_list:
@@ -305,21 +310,35 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
                 return _outcome(sid, table, lattice, explored, time.perf_counter() - started)
             # In the goal region: one last shot to the goal point itself, then the best candidate.
             path, shot_cost = shots.shoot(x, y, float(lattice.heading(m)))
-            total = costs[sid] + math.ceil(shot_cost * COST_SCALE) if shot_cost < math.inf else _INF
-            if candidate is None or total < candidate[0]:
-                candidate = (total, sid, path) if total < _INF else candidate
-            if candidate is None:  # no shot reached the goal: end in the region, as the paper does
-                return _outcome(sid, table, lattice, explored, time.perf_counter() - started)
-            return _outcome(candidate[1], table, lattice, explored, time.perf_counter() - started,
-                            candidate[2], candidate[0])
+            if shot_cost < math.inf:
+                total = costs[sid] + math.ceil(shot_cost * COST_SCALE)
+                if candidate is None or total < candidate[0]:
+                    candidate = (total, sid, path)
+            elapsed = time.perf_counter() - started
+            own = _outcome(sid, table, lattice, explored, elapsed, path, total) if shot_cost < math.inf else \
+                _outcome(sid, table, lattice, explored, elapsed)
+            if candidate is None or candidate[1] == sid:
+                return own
+            best_shot = _outcome(candidate[1], table, lattice, explored, elapsed, candidate[2], candidate[0])
+            # Ending here, in the region, would save at least the distance to the goal point: a
+            # candidate costlier than that loses to the lattice's own path.
+            chosen, other = (best_shot, own) if candidate[0] <= costs[sid] + math.hypot(x - gx, y - gy) * \
+                COST_SCALE else (own, best_shot)
+            # The shot and the lattice may have taken different routes (through a slow zone rather
+            # than round it), which no local optimisation turns into each other: the optimiser tries both.
+            chosen.alternative = other
+            return chosen
         if shots is not None:
-            h_here = h_of[cell_here * K + layer_of[m]]
-            if h_here < h_min:
-                h_min = h_here
+            # Distance, not h, paces the shots: it bounds a shot's length whatever the heuristic
+            # (h is 0 everywhere for Dijkstra, and the wavefront's can be infinite).
+            d_here = math.hypot(x - gx, y - gy)
+            if d_here < d_min:
+                d_min = d_here
             since_shot += 1
-            if (since_shot >= shot_every and h_here <= shot_reach) or sid == 0:
+            if (since_shot >= shot_every and d_here <= shots.max_length and shots.tried * 4 <= explored) \
+                    or sid == 0:
                 since_shot = 0
-                shot_every = max(1, int(h_min / (shots.ratio * step_scaled))) if h_min < _INF else 1
+                shot_every = max(1, int(d_min / (shots.ratio * step)))
                 path, shot_cost = shots.shoot(x, y, float(lattice.heading(m)))
                 if shot_cost < math.inf:
                     total = costs[sid] + math.ceil(shot_cost * COST_SCALE)

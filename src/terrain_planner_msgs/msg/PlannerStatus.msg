@@ -46,3 +46,11 @@ float64 travel_time
 
 # Name of the heuristic used for the search, e.g. "euclidean", "dubins", "dijkstra".
 string heuristic
+
+# Length [m] and terrain-weighted length [m] of the search's own path (lattice actions, then the
+# analytic shot to the goal if any), before optimisation; equal to path_length / path_cost without it.
+float64 lattice_length
+float64 lattice_cost
+
+# Time spent optimising the path after the search [s]; 0 when optimisation is off.
+float64 optimize_time
