@@ -101,6 +101,16 @@ def test_crosses_costly_terrain_when_cheaper():
     assert r.cost == pytest.approx(r.length + 1.0 * 1.0, abs=0.05)
 
 
+def test_a_shot_through_mud_loses_to_the_way_round():
+    # A mud band across the straight line, open at the top: the straight shot costs 9 + 9 x 1 m.
+    world = world_with(regions=[region(10.0, 5, 0, 6, 7.5)])
+    r = plan(world)
+    assert r.shot and r.path[-1, :2] == pytest.approx(GOAL, abs=1e-9)
+    inside = (r.path[:, 0] > 5.01) & (r.path[:, 0] < 5.99) & (r.path[:, 1] < 7.49)
+    assert not inside.any(), "the straight shot through the mud was taken"
+    assert r.cost == pytest.approx(r.length, abs=0.05) and r.cost < 9.0 + 9.0 * 1.0
+
+
 def test_cost_is_normalised_by_the_cheapest_terrain():
     cheap = world_with(default_cost=2.0, regions=[region(4.0, 4, 3.5, 7, 6.5)])
     r = plan(cheap)

@@ -12,6 +12,7 @@ import math
 import time
 
 import numpy as np
+import pytest
 import shapely
 from hypothesis import HealthCheck, given, seed, settings
 from hypothesis import strategies as st
@@ -199,8 +200,8 @@ def test_admissible_heuristic_against_dijkstra(case):
       broken heuristic or cost, not proof of optimality.
     """
     world, start, goal = case
-    astar, s = _plan(world, start, goal, "chebyshev")
-    dijkstra, _ = _plan(world, start, goal, "none")
+    astar, s = _plan(world, start, goal, "chebyshev", paper_mode=True)   # the lattice's property
+    dijkstra, _ = _plan(world, start, goal, "none", paper_mode=True)
     assert isinstance(astar, type) == isinstance(dijkstra, type), (astar, dijkstra)
     if isinstance(astar, type):
         assert astar is dijkstra
@@ -209,6 +210,44 @@ def test_admissible_heuristic_against_dijkstra(case):
     check_cost(dijkstra, world)
     if astar.resolution == dijkstra.resolution:
         assert astar.cost <= dijkstra.cost * (1 + ADMISSIBLE_SLACK), (astar.cost, dijkstra.cost)
+
+
+def check_optimised(result, world, start, goal, s, default_cost=1.0, allow_unknown=True):
+    """What path optimisation promises, checked independently of it."""
+    for path in (result.path, result.lattice_path):
+        heading = goal[2] if s.goal_heading else None
+        problems = validate_path(path, start, goal, result.goal_half_width, s.vehicle.min_turning_radius, world,
+                                 allow_unknown=allow_unknown, goal_heading=heading,
+                                 goal_heading_tolerance=s.goal_heading_tolerance)
+        assert not problems, "\n".join(f"{v.kind} @{v.index}: {v.detail}" for v in problems)
+    check_cost(result, world, default_cost)
+    assert result.cost <= result.lattice_cost + 1e-9 and result.length <= result.lattice_length * 1.5
+    assert result.path[0] == pytest.approx(start, abs=1e-9)
+    if result.shot:  # the path ends on the goal point (and heading) itself
+        assert math.dist(result.path[-1, :2], goal[:2]) <= 0.01
+        if s.goal_heading:
+            assert abs(math.remainder(result.path[-1, 2] - goal[2], 2 * math.pi)) <= 1e-6
+
+
+@seed(20261216)
+@settings(max_examples=30, **COMMON)
+@given(worlds(), st.booleans(), st.floats(-3.14, 3.14))
+def test_optimised_paths_keep_their_promises(case, use_heading, goal_heading):
+    world, start, goal = case
+    goal = (*goal, goal_heading) if use_heading else goal
+    result, s = _plan(world, start, goal, "dubins", goal_heading=use_heading, goal_heading_tolerance=0.3)
+    if not isinstance(result, type):
+        check_optimised(result, world, start, goal, s)
+
+
+@seed(20261217)
+@settings(max_examples=25, **COMMON)
+@given(grid_worlds())
+def test_optimised_paths_on_grids_keep_their_promises(case):
+    world, allow_unknown, default_cost, start, goal = case
+    result, s = _plan(world, start, goal, "dubins")
+    if not isinstance(result, type):
+        check_optimised(result, world, start, goal, s, default_cost, allow_unknown)
 
 
 @seed(7)

@@ -197,7 +197,8 @@ class PlanResult:
     optimize_time : float
         Time spent optimising the path [s].
     shot : bool
-        Whether the search's path ends with an analytic shot to the goal.
+        Whether the path ends with an analytic shot, on the goal point (and
+        heading) itself, rather than somewhere in the goal square.
     words : list of str
         The steering word of each exact piece of ``path`` (``L``, ``S``,
         ``R`` letters), in order.
@@ -370,6 +371,7 @@ class Planner:
         lattice_path = _sample_pieces([p.path for p in pieces], s.path_spacing, states[:1])
         lattice_length = sum(p.path.length for p in pieces)
         final, cost, optimize_time, lattice_cost = pieces, outcome.cost, 0.0, outcome.cost
+        ends_with_shot = outcome.shot is not None
         if s.optimizes:
             started = time.perf_counter()
             checker = _checker(world, lattice)
@@ -383,9 +385,9 @@ class Planner:
             alternative = outcome.alternative
             # The runner-up may be another route: optimise it too when it is not far dearer.
             if alternative is not None and alternative.cost <= 1.25 * outcome.cost:
-                other = optimizer.run(_checked(lattice_pieces(outcome.alternative, lattice), checker))
+                other = optimizer.run(_checked(lattice_pieces(alternative, lattice), checker))
                 if sum(p.cost for p in other) < sum(p.cost for p in final) - 1e-9:
-                    final = other
+                    final, ends_with_shot = other, alternative.shot is not None
             cost = sum(p.cost for p in final)
             optimize_time = time.perf_counter() - started
             if cancel is not None and cancel.is_set():  # a cancel that came while optimising still cancels
@@ -403,7 +405,7 @@ class Planner:
             search_time=total_search, planning_time=budget.elapsed(), step=lattice.step, rho=rho,
             goal_half_width=s.goal_half_width(lattice.level), lattice_path=lattice_path,
             lattice_length=lattice_length, lattice_cost=lattice_cost, optimize_time=optimize_time,
-            shot=outcome.shot is not None,
+            shot=ends_with_shot,
             words=[p.path.word for p in final])
 
 
