@@ -1,14 +1,19 @@
 """``make bench``: time the planner on the paper's scenarios and on large generated maps.
 
 Each case runs once to warm up, then ``--runs`` times; the table and
-bench/results/latest.{json,md} give min / median / max total planning time
-(conversion included for map cases), its parts, and the process's peak memory.
+bench/results/latest.{json,md} give median / fastest / slowest total planning
+time (conversion included for map cases), the parts of the median run, and the
+process's peak memory.  On a shared machine other work only ever adds time, so
+the fastest run is the best estimate of what the code costs, and the targets
+(``TARGETS``) are judged on it; the median shows how noisy the runs were, and
+the machine's load average at the start and the end is recorded beside them.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import resource
 import statistics
@@ -33,12 +38,81 @@ def peak_rss_mb() -> float:
 
 
 def timed(case, runs):
+    """One warm-up, then ``runs`` runs: the median run's row, with the fastest and slowest totals.
+
+    ``total_s`` is the median total; the parts (convert, heuristic, search...) are those of the run
+    whose total is the median (the upper one of an even count); ``fastest_run`` holds the fastest
+    run's parts.
+    """
     case()  # warm-up
-    rows = [case() for _ in range(runs)]
+    rows = sorted((case() for _ in range(runs)), key=lambda r: r["total_s"])
     totals = [r["total_s"] for r in rows]
     out = dict(rows[len(rows) // 2])
     out.update(runs=runs, total_s=statistics.median(totals), total_min_s=min(totals), total_max_s=max(totals),
-               peak_rss_mb=round(peak_rss_mb(), 1))
+               peak_rss_mb=round(peak_rss_mb(), 1),
+               fastest_run={k: rows[0][k] for k in ("convert_s", "heuristic_s", "search_s", "total_s")})
+    if "scipy_dijkstra_s" in out:   # the reference is timed in each run too: fastest against fastest
+        out["scipy_dijkstra_min_s"] = min(r["scipy_dijkstra_s"] for r in rows)
+        out["ratio_to_scipy_min"] = out["total_min_s"] / out["scipy_dijkstra_min_s"]
+    return out
+
+
+def _le(key, limit, unit="s", scale=1.0):
+    """A target ``row[key] <= limit``; measured and limit shown in ``unit`` (value * scale)."""
+    def judge(r):
+        return r[key] * scale, r[key] <= limit
+    return judge, f"<= {limit * scale:g} {unit}", unit
+
+
+def _heuristic_target(r):
+    ok = r["total_min_s"] <= 3.0 and r["ratio_to_scipy_min"] <= 1.5 and r["same_values_as_scipy"]
+    return r["total_min_s"], ok
+
+
+def _open_target(rows):
+    dubins = rows.get(("exp1_open", "dubins"))
+    dijkstra = rows.get(("exp1_open", "none"))
+    if dubins is None or dijkstra is None:
+        return None
+    return (f"dubins {dubins['generated_states']} generated, Dijkstra {dijkstra['generated_states']}",
+            dubins["generated_states"] <= 31 and dijkstra["generated_states"] > 1000)
+
+
+#: (target, case name, judge): judge(row) -> (measured, met); times are the fastest run's.
+TARGETS = [
+    ("field_100m cold, messages to path", "field_100m", _le("total_min_s", 1.0)),
+    ("field_100m warm replan", "field_100m_warm_replan", _le("total_min_s", 0.25)),
+    ("1,000,000-cell OccupancyGrid to obstacle grid", "convert_occupancy_1M", _le("total_min_s", 0.05, "ms", 1000)),
+    ("50 terrain polygons over the i = 4 grid", "terrain_50_polygons_i4_grid", _le("total_min_s", 0.1, "ms", 1000)),
+    ("heuristic at i = 4, within 1.5 x of one scipy dijkstra, same values", "heuristic_i4_field_100m",
+     (_heuristic_target, "<= 3 s and <= 1.5 x", "s")),
+    ("maze_50m solved at the lowest i that can", "maze_50m", _le("total_min_s", 5.0)),
+    ("peak memory, field_100m at i = 4 (one run, fresh process)", "field_100m_i4_only",
+     _le("peak_rss_mb_i4", 600.0, "MB")),
+    ("warehouse, map and mask messages to path", "warehouse_speed_from_msg", _le("total_min_s", 1.5)),
+]
+
+
+def judge_targets(rows) -> list[dict]:
+    """Each target whose case ran: measured (on the fastest run), limit, met."""
+    by_name = {r["scenario"]: r for r in rows}
+    out = []
+    for label, name, (judge, limit, unit) in TARGETS:
+        r = by_name.get(name)
+        if r is None:
+            continue
+        value, met = judge(r)
+        entry = {"target": label, "case": name, "limit": limit, "measured": round(value, 4), "unit": unit,
+                 "met": bool(met)}
+        if name == "heuristic_i4_field_100m":
+            entry["ratio_to_scipy_min"] = round(r["ratio_to_scipy_min"], 3)
+            entry["same_values_as_scipy"] = r["same_values_as_scipy"]
+        out.append(entry)
+    open_result = _open_target({(r["scenario"], r["heuristic"]): r for r in rows})
+    if open_result is not None:
+        out.append({"target": "open scenario: <= 31 states generated for dubins, > 1000 for Dijkstra",
+                    "case": "exp1_open", "limit": "<= 31 / > 1000", "measured": open_result[0], "unit": "",
+                    "met": bool(open_result[1])})
     return out
 
 
@@ -248,6 +322,9 @@ def main() -> int:
     parser.add_argument("--only", metavar="TEXT",
                         help="run only the cases whose name contains TEXT (the results files then hold only those)")
     args = parser.parse_args()
+    load_start = os.getloadavg()
+    print(f"load average at the start: {load_start[0]:.2f} {load_start[1]:.2f} {load_start[2]:.2f} "
+          f"(1, 5, 15 min) on {os.cpu_count()} CPUs", flush=True)
     big = PlannerSettings(max_planning_time=60.0, max_resolution=6)
     cases = [(p.stem, h, scenario_case(p, h)) for p in SCENARIOS for h in ("dubins", "none")]
     cases += [("field_100m", "dubins", map_case("field_100m", field_100m, big)),
@@ -269,32 +346,59 @@ def main() -> int:
     for name, heuristic, case in cases:
         rows.append(timed(case, args.runs))
         r = rows[-1]
-        print(f"{name:24s} {heuristic:8s} total {r['total_s']*1000:8.1f} ms (min {r['total_min_s']*1000:.1f}, "
-              f"max {r['total_max_s']*1000:.1f}) convert {r['convert_s']*1000:6.1f} heur {r['heuristic_s']*1000:7.1f} "
+        print(f"{name:24s} {heuristic:8s} total: median {r['total_s']*1000:8.1f} ms, fastest "
+              f"{r['total_min_s']*1000:8.1f} (slowest {r['total_max_s']*1000:.1f}) convert {r['convert_s']*1000:6.1f} heur {r['heuristic_s']*1000:7.1f} "
               f"search {r['search_s']*1000:8.1f} explored {r['explored_states']:6d} i={r['resolution']} "
               f"len {r['length_m']:7.2f} rss {r['peak_rss_mb']:.0f} MB", flush=True)
         if "ratio_to_scipy" in r:
             print(f"    heuristic i=4: {r['states']} states, cell costs {r['cell_costs_s']:.3f} s, blocked moves "
                   f"{r['move_edges_s']:.3f} s, wavefront {r['wavefront_s']:.3f} s; scipy dijkstra "
                   f"{r['scipy_dijkstra_s']:.3f} s (+ {r['scipy_graph_s']:.3f} s to build its {r['scipy_edges']} "
-                  f"edges); ratio {r['ratio_to_scipy']:.2f}; same values: {r['same_values_as_scipy']}", flush=True)
+                  f"edges); ratio {r['ratio_to_scipy']:.2f} (fastest to fastest {r['ratio_to_scipy_min']:.2f}); "
+                  f"same values: {r['same_values_as_scipy']}", flush=True)
     try:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
                                 cwd=HERE).stdout.strip()
     except OSError:
         commit = ""
+    try:   # what was measured may not be the commit: uncommitted changes to the code it runs
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "src", "bench", "config"], capture_output=True,
+                               text=True, cwd=HERE.parent).stdout.splitlines()
+    except OSError:
+        dirty = []
     cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
                 if line.startswith("model name")), platform.processor()) if Path("/proc/cpuinfo").exists() else ""
     out = HERE / "results"
     out.mkdir(exist_ok=True)
-    meta = {"commit": commit, "cpu": cpu, "python": platform.python_version(), "runs": args.runs}
-    (out / "latest.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=1))
+    load_end = os.getloadavg()
+    meta = {"commit": commit, "uncommitted_changes": dirty, "cpu": cpu, "python": platform.python_version(), "runs": args.runs,
+            "cpus": os.cpu_count(), "loadavg_start": [round(v, 2) for v in load_start],
+            "loadavg_end": [round(v, 2) for v in load_end],
+            "columns": {"total_s": "median of the runs", "total_min_s": "fastest run (targets are judged on it)",
+                        "total_max_s": "slowest run"}}
+    targets = judge_targets(rows)
+    (out / "latest.json").write_text(json.dumps({"meta": meta, "rows": rows, "targets": targets}, indent=1))
     keys = ["scenario", "heuristic", "total_s", "total_min_s", "total_max_s", "convert_s", "heuristic_s", "search_s",
             "explored_states", "expansions_per_s", "length_m", "cost", "resolution", "peak_rss_mb"]
-    lines = [f"commit {commit}, CPU {cpu}", "", "| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
+    load = lambda v: " ".join(f"{x:.2f}" for x in v)  # noqa: E731
+    changes = f" plus uncommitted changes to {len(dirty)} files in src/, bench/, config/" if dirty else ""
+    lines = [f"commit {commit}{changes}, CPU {cpu} ({os.cpu_count()} CPUs), {args.runs} runs a case after a warm-up",
+             f"load average (1, 5, 15 min): {load(load_start)} at the start, {load(load_end)} at the end",
+             "total_s: median run; total_min_s: fastest run (other work on the machine only adds time, so "
+             "targets are judged on the fastest)", "",
+             "| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
     for r in rows:
         lines.append("| " + " | ".join(f"{r[k]:.4g}" if isinstance(r[k], float) else str(r[k]) for k in keys) + " |")
+    if targets:
+        lines += ["", "Targets, judged on the fastest run:", "", "| target | limit | measured | met |", "|---|---|---|---|"]
+        lines += [f"| {t['target']} | {t['limit']} | {t['measured']}{' ' + t['unit'] if t['unit'] else ''} | {'yes' if t['met'] else '**missed**'} |"
+                  for t in targets]
     (out / "latest.md").write_text("\n".join(lines) + "\n")
+    if targets:
+        print("\ntargets (judged on the fastest run):")
+        for t in targets:
+            print(f"  [{'met' if t['met'] else 'MISSED'}] {t['target']}: {t['measured']}{' ' + t['unit'] if t['unit'] else ''} ({t['limit']})")
+    print(f"load average at the end: {load(load_end)}")
     print(f"\nwrote {out / 'latest.json'} and {out / 'latest.md'}")
     return 0
 
