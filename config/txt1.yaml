@@ -10,6 +10,10 @@
     velocity: 1.0
     wheelbase: 0.33
     max_steering_angle: 0.5235987755982988
+    # Steering servo speed: the curvature changes by at most max_steering_rate / (v L) = 9.09 1/m^2 per metre.
+    # 3.0 rad/s is an estimate for the TXT-1's stock servo (README, "Continuous curvature"): measure yours.
+    max_steering_rate: 3.0
+    max_curvature_rate: 0.0        # the same bound in 1/m^2 directly; 0 = from max_steering_rate
     # Search: heuristic manhattan | dubins | reeds_shepp | chebyshev | none (Dijkstra).
     heuristic: dubins
     max_resolution: 4
@@ -25,6 +29,7 @@
     # small maps (grids of at most refine_grid_states states). paper_mode: true turns them all off.
     analytic_expansion: true
     optimize_path: true
+    continuous_curvature: true     # clothoid turns (G2); the Dubins path, said so in the status, where none fit
     refine_grid_states: 10000
     paper_mode: false
     # Map handling (Nav2 conventions).

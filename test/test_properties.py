@@ -235,7 +235,8 @@ def check_optimised(result, world, start, goal, s, default_cost=1.0, allow_unkno
 def test_optimised_paths_keep_their_promises(case, use_heading, goal_heading):
     world, start, goal = case
     goal = (*goal, goal_heading) if use_heading else goal
-    result, s = _plan(world, start, goal, "dubins", goal_heading=use_heading, goal_heading_tolerance=0.3)
+    result, s = _plan(world, start, goal, "dubins", goal_heading=use_heading, goal_heading_tolerance=0.3,
+                      continuous_curvature=False)
     if not isinstance(result, type):
         check_optimised(result, world, start, goal, s)
 
@@ -245,9 +246,34 @@ def test_optimised_paths_keep_their_promises(case, use_heading, goal_heading):
 @given(grid_worlds())
 def test_optimised_paths_on_grids_keep_their_promises(case):
     world, allow_unknown, default_cost, start, goal = case
-    result, s = _plan(world, start, goal, "dubins")
+    result, s = _plan(world, start, goal, "dubins", continuous_curvature=False)
     if not isinstance(result, type):
         check_optimised(result, world, start, goal, s, default_cost, allow_unknown)
+
+
+@seed(20261218)
+@settings(max_examples=30, **COMMON)
+@given(st.one_of(worlds().map(lambda c: (c[0], True, 1.0, c[1], c[2])), grid_worlds()))
+def test_continuous_curvature_paths_pass_the_curvature_check(case):
+    """By default the path is continuous in curvature, or says why not; either way it is valid, and
+    a continuous one passes the validator's curvature-rate check (a Dubins one would not)."""
+    world, allow_unknown, default_cost, start, goal = case
+    result, s = _plan(world, start, goal, "dubins")
+    if isinstance(result, type):
+        return
+    sigma = s.vehicle.curvature_rate
+    rate = sigma if result.continuous_curvature else None
+    problems = validate_path(result.path, start, goal, result.goal_half_width, s.vehicle.min_turning_radius, world,
+                             allow_unknown=allow_unknown, max_curvature_rate=rate)
+    assert not problems, "\n".join(f"{v.kind} @{v.index}: {v.detail}" for v in problems)
+    check_cost(result, world, default_cost)
+    if result.continuous_curvature:
+        kappa = result.curvature
+        assert np.abs(kappa).max() <= 1 / s.vehicle.min_turning_radius + 1e-9
+        ds = np.hypot(*np.diff(result.path[:, :2], axis=0).T)
+        assert (np.abs(np.diff(kappa)) <= sigma * ds * (1 + 1e-3) + 1e-9).all()  # ds: chords, a hair short of arcs
+    else:
+        assert result.curvature_note
 
 
 @seed(7)

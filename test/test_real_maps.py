@@ -403,7 +403,9 @@ def test_optimised_paths_are_no_slower(planned, key):
     # across_the_staging_area), never by much.
     assert t <= travel_time(case.blind.path, limit, placement, v) * 1.01
     assert case.masked.cost == pytest.approx(t * v, rel=0.02)
-    assert case.masked.cost <= case.masked.lattice_cost + 1e-9
+    # The Dubins optimisation never raises the cost; clothoid turns then add a little length.
+    slack = 1.03 if case.masked.continuous_curvature else 1.0
+    assert case.masked.cost <= case.masked.lattice_cost * slack + 1e-9
 
 
 @pytest.mark.parametrize("key", CROSSES, ids=lambda k: f"{k[0]}-{k[1]}")

@@ -10,6 +10,7 @@ the paper's figures and one PNG per run.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 from pathlib import Path
@@ -43,6 +44,8 @@ def result_json(result: PlanResult | None, scenario: Scenario, error: PlannerErr
         "lattice_length_m": result.lattice_length, "lattice_cost": result.lattice_cost,
         "optimize_time_s": result.optimize_time, "shot": result.shot, "words": result.words,
         "paper_mode": s.paper_mode, "analytic_expansion": s.uses_shots, "optimize_path": s.optimizes,
+        "continuous_curvature": result.continuous_curvature, "curvature_note": result.curvature_note,
+        "max_curvature_rate": result.max_curvature_rate, "curvature": result.curvature.round(5).tolist(),
         "path": result.path.round(4).tolist(),
         "states": [{"x": float(x), "y": float(y), "theta": float(t), "time_s": float(ts),
                     "action": int(result.actions[n]) if n < len(result.actions) else None}
@@ -66,6 +69,15 @@ def _apply_overrides(scenario: Scenario, args) -> Scenario:
         changes["analytic_expansion"] = False
     if getattr(args, "no_optimize", False):
         changes["optimize_path"] = False
+    if getattr(args, "no_continuous_curvature", False):
+        changes["continuous_curvature"] = False
+    vehicle = {}
+    if getattr(args, "max_steering_rate", None) is not None:
+        vehicle["max_steering_rate"] = args.max_steering_rate
+    if getattr(args, "max_curvature_rate", None) is not None:
+        vehicle["max_curvature_rate"] = args.max_curvature_rate
+    if vehicle:
+        changes["vehicle"] = dataclasses.replace(scenario.settings.vehicle, **vehicle)
     return scenario.with_settings(**changes) if changes else scenario
 
 
@@ -100,6 +112,11 @@ def cmd_plan(args) -> int:
         print(f"{scenario.name}{' / ' + args.query if args.query else ''}: path found with {result.heuristic} "
               f"heuristic at resolution {result.resolution}")
         print(f"  length {result.length:.2f} m, travel time {result.travel_time:.2f} s, cost {result.cost:.2f}")
+        if result.continuous_curvature:
+            print(f"  continuous curvature: |kappa| <= {1 / result.rho:.3f} 1/m, |dkappa/ds| <= "
+                  f"{result.max_curvature_rate:.3f} 1/m^2")
+        elif result.curvature_note:
+            print(f"  not continuous in curvature: {result.curvature_note}")
         if result.optimize_time or result.shot:
             print(f"  lattice path {result.lattice_length:.2f} m, cost {result.lattice_cost:.2f}; "
                   f"{'ends with a shot to the goal; ' if result.shot else ''}"
@@ -186,6 +203,11 @@ def build_parser() -> argparse.ArgumentParser:
                       help="the paper's method unchanged: no analytic shots, no optimisation, no extra level")
     plan.add_argument("--no-analytic-expansion", action="store_true", help="no Dubins shots to the goal")
     plan.add_argument("--no-optimize", action="store_true", help="publish the lattice path as searched")
+    plan.add_argument("--no-continuous-curvature", action="store_true",
+                      help="keep the Dubins path (curvature jumps where arcs meet straights)")
+    plan.add_argument("--max-steering-rate", type=float, metavar="RAD_S",
+                      help="steering rate [rad/s]; sigma_max = rate / (v L)")
+    plan.add_argument("--max-curvature-rate", type=float, metavar="PER_M2", help="sigma_max directly [1/m^2]")
     plan.add_argument("--query", metavar="NAME", help="plan the scenario's query NAME instead of its main pair")
     plan.add_argument("--json", action="store_true", help="print one JSON object")
     plan.add_argument("--plot", metavar="OUT.png", help="draw the result")

@@ -85,7 +85,23 @@ class ConnectionChecker:
         out = connection.sample(self.spacing)
         return out[0] if isinstance(out, tuple) else out
 
-    def cost(self, poses: np.ndarray) -> float:
+    def surely_blocked(self, connection) -> bool:
+        """A cheap first look: whether poses about a reach apart along it already hit an obstacle.
+
+        False does not mean free (:meth:`cost` decides); it saves sampling a long connection
+        finely when a coarse look suffices to refuse it.
+        """
+        if connection.length < 4 * self.reach:
+            return False
+        out = connection.sample(self.reach)
+        xy = (out[0] if isinstance(out, tuple) else out)[:, :2]
+        world = self.world
+        if not world.inside_bounds(xy[:, 0], xy[:, 1]).all():
+            return True
+        near = ~self.clear.clear_at(xy[:, 0], xy[:, 1])
+        return bool(near.any() and world.blocked_points(xy[near, 0], xy[near, 1]).any())
+
+    def cost(self, poses: np.ndarray, length: float | None = None) -> float:
         """Terrain cost of the path through ``poses`` [normalised m], or inf when it collides.
 
         Parameters
@@ -93,6 +109,9 @@ class ConnectionChecker:
         poses : numpy.ndarray
             (M, 3) samples (x [m], y [m], theta [rad], headings unwrapped),
             consecutive ones at most ``spacing`` apart.
+        length : float, optional
+            The path's exact length [m]: the pieces' lengths are scaled to it
+            (on clothoids the chord-and-turn estimate is short by ~1e-7).
         """
         self.checked += 1
         if len(poses) < 2:
@@ -115,6 +134,8 @@ class ConnectionChecker:
             if world.blocked_polylines(pieces).any():
                 return math.inf
         lengths = piece_lengths(poses)
+        if length is not None and lengths.sum() > 0:
+            lengths *= length / lengths.sum()
         if self._uniform:
             total = float(lengths.sum()) * self._default
         else:

@@ -94,6 +94,10 @@ def parameter_specs() -> tuple[ParamSpec, ...]:
         ParamSpec("wheelbase", 0.33, "Distance L between front and rear axles [m].", (0.001, 100.0)),
         ParamSpec("max_steering_angle", math.pi / 6,
                   "Maximum steering angle phi_max [rad]; must be > 0 and < pi/2.", (0.0, 1.5707)),
+        ParamSpec("max_steering_rate", 3.0, "How fast the steering turns [rad/s]: the curvature may change by "
+                  "max_steering_rate / (v L) per metre along a continuous-curvature path.", (0.001, 1000.0)),
+        ParamSpec("max_curvature_rate", 0.0, "That bound given directly [1/m^2]; 0 = from max_steering_rate.",
+                  (0.0, 10000.0)),
         ParamSpec("heuristic", "dubins", "Cost-to-goal heuristic of the search.", choices=HEURISTICS),
         ParamSpec("max_resolution", 4, "Highest resolution level i tried (4 i headings).", (1, 16)),
         ParamSpec("max_planning_time", 2.0, "Time budget of one plan, heuristics included [s].",
@@ -115,6 +119,8 @@ def parameter_specs() -> tuple[ParamSpec, ...]:
         ParamSpec("analytic_expansion", True, "Try exact Dubins shots to the goal during the search; the path "
                   "then ends at the goal point (integral cost model only)."),
         ParamSpec("optimize_path", True, "Replace the lattice path by cheaper exact Dubins connections."),
+        ParamSpec("continuous_curvature", True, "Publish a continuous-curvature path (clothoid turns within "
+                  "max_steering_rate); the Dubins path, said so in the status, where none is collision-free."),
         ParamSpec("refine_grid_states", 10_000, "Also search the next finer level, keeping the cheaper path, "
                   "when its grid has at most this many states [states]; 0 = off.", (0, 2 ** 31 - 1)),
         ParamSpec("paper_mode", False, "The paper's method unchanged: no shots, no optimisation, no extra level."),
@@ -161,7 +167,9 @@ def settings_from_parameters(values: dict) -> PlannerSettings:
         From ``VehicleParams`` / ``PlannerSettings``, naming the bad value.
     """
     vehicle = VehicleParams(velocity=float(values["velocity"]), wheelbase=float(values["wheelbase"]),
-                            max_steer=float(values["max_steering_angle"]))
+                            max_steer=float(values["max_steering_angle"]),
+                            max_steering_rate=float(values["max_steering_rate"]),
+                            max_curvature_rate=float(values["max_curvature_rate"]))
     return PlannerSettings(
         vehicle=vehicle, heuristic=str(values["heuristic"]), max_resolution=int(values["max_resolution"]),
         max_planning_time=float(values["max_planning_time"]), max_iterations=int(values["max_iterations"]),
@@ -169,6 +177,7 @@ def settings_from_parameters(values: dict) -> PlannerSettings:
         goal_heading_tolerance=float(values["goal_heading_tolerance"]), anytime=bool(values["anytime"]),
         cost_model=str(values["cost_model"]), analytic_expansion=bool(values["analytic_expansion"]),
         optimize_path=bool(values["optimize_path"]), refine_grid_states=int(values["refine_grid_states"]),
+        continuous_curvature=bool(values["continuous_curvature"]),
         paper_mode=bool(values["paper_mode"]))
 
 
@@ -190,6 +199,8 @@ def parameters_from_settings(settings: PlannerSettings) -> list[Parameter]:
     """Node parameters that reproduce a ``PlannerSettings`` (e.g. a scenario's)."""
     v = settings.vehicle
     values = dict(velocity=float(v.velocity), wheelbase=float(v.wheelbase), max_steering_angle=float(v.max_steer),
+                  max_steering_rate=float(v.max_steering_rate), max_curvature_rate=float(v.max_curvature_rate),
+                  continuous_curvature=bool(settings.continuous_curvature),
                   heuristic=settings.heuristic, max_resolution=int(settings.max_resolution),
                   max_planning_time=float(settings.max_planning_time),
                   max_iterations=int(settings.max_iterations), max_grid_states=int(settings.max_grid_states),
@@ -647,7 +658,8 @@ class PlannerNode(Node):
         if inputs.publish_explored:
             self._publish(self._markers_pub, conv.markers_to_msg(
                 result, request.start, request.goal, half, frame, stamp, inputs.max_markers))
-        self._publish_status(conv.status_from_result(result, s.heuristic, frame, stamp, message=levels))
+        note = f"; {result.curvature_note}" if result.curvature_note else ""
+        self._publish_status(conv.status_from_result(result, s.heuristic, frame, stamp, message=levels + note))
 
     def _publish(self, publisher, msg) -> None:
         try:

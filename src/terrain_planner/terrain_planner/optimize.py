@@ -103,10 +103,10 @@ class PathOptimizer:
 
     def piece(self, path) -> Piece | None:
         """A checked piece for a steering path, or None when it collides (or the path is None)."""
-        if path is None:
+        if path is None or self.checker.surely_blocked(path):
             return None
         poses = self.checker.sample(path)
-        cost = self.checker.cost(poses)
+        cost = self.checker.cost(poses, path.length)
         return Piece(path, poses, cost) if cost < math.inf else None
 
     def out_of_time(self) -> bool:
@@ -135,6 +135,49 @@ class PathOptimizer:
             if round_ > 0 and sum(p.cost for p in pieces) > before * (1 - 1e-3):
                 break
         return pieces
+
+    def rebuild(self, pieces: list[Piece], slack: float = 0.03) -> tuple[list[Piece] | None, str]:
+        """The same route made of this optimiser's connections (another steering function).
+
+        From the first pose, connect to the farthest later pose of the chain that a free connection
+        reaches for at most ``1 + slack`` times the cost of the pieces it replaces, and go on from
+        there; to the next pose, any free connection will do.  The chain's end (with its heading,
+        unless free) is kept.
+
+        Returns
+        -------
+        tuple
+            (the new chain, "") or (None, why not: the pose no connection could leave).
+        """
+        out, i, n = [], 0, len(pieces)
+        costs = np.cumsum([0.0] + [p.cost for p in pieces])
+        while i < n:
+            start = pieces[i].path.start
+            for j in range(n, i, -1):
+                limit = (costs[j] - costs[i]) * (1 + slack) if j > i + 1 else math.inf
+                piece = self._first_free(self._connect(start, pieces[j - 1].path.end, j == n), limit)
+                if piece is not None:
+                    out.append(piece)
+                    i = j
+                    break
+            else:
+                x, y, theta = start
+                return None, (f"no collision-free connection leaves the pose ({x:.3f}, {y:.3f}, {theta:.3f}) "
+                              "of the path for any later one (too tight a place for the clothoids)")
+            if self.out_of_time():
+                return None, "the time budget ended while the path was being rebuilt"
+        return out, ""
+
+    def _first_free(self, candidates, limit: float = math.inf) -> Piece | None:
+        """The first candidate that is free and costs at most ``limit`` [normalised m]."""
+        for path in candidates:
+            if path.length > limit:  # shortest first: none after it can do
+                return None
+            self.tried += 1
+            piece = self.piece(path)
+            if piece is not None and piece.cost <= limit:
+                return piece
+        return None
 
     def _connect(self, start, end, last: bool):
         if last and self.free_end:

@@ -20,6 +20,7 @@ from .errors import (GoalInCollision, GoalOutsideMap, GridTooLarge, InvalidInput
                      StartInCollision, StartOutsideMap)
 from .heuristics import HEURISTICS, CellGrid, GoalRegion, Heuristic, build_heuristic
 from .connections import ConnectionChecker
+from .cc_paths import cc_paths, cc_shortest_path_to_point
 from .dubins import DubinsPath, dubins_words, shortest_path_to_point
 from .optimize import PathOptimizer, Piece, Steering
 from .search import COST_MODELS, Budget, Shots, astar
@@ -70,6 +71,11 @@ class PlannerSettings:
     optimize_path : bool
         Replace the lattice path by cheaper exact Dubins connections after
         the search (beyond the paper; see :mod:`.optimize`).
+    continuous_curvature : bool
+        Publish a continuous-curvature path: clothoid turns within the
+        curvature rate of ``vehicle`` (beyond the paper, its future work; see
+        :mod:`.cc_paths`).  Where no collision-free one exists, the Dubins
+        path is kept and ``PlanResult.curvature_note`` says why.
     refine_grid_states : int
         Once a level finds a path, the next finer level is searched too, and
         the cheaper path kept, when its (x, y, theta) grid has at most this
@@ -96,6 +102,7 @@ class PlannerSettings:
     path_spacing: float = 0.05
     analytic_expansion: bool = True
     optimize_path: bool = True
+    continuous_curvature: bool = True
     refine_grid_states: int = 10_000
     paper_mode: bool = False
 
@@ -136,6 +143,11 @@ class PlannerSettings:
     def optimizes(self) -> bool:
         """Whether the path is optimised after the search (on and not paper mode)."""
         return self.optimize_path and not self.paper_mode
+
+    @property
+    def smooths(self) -> bool:
+        """Whether the path is made continuous in curvature (on and not paper mode)."""
+        return self.continuous_curvature and not self.paper_mode
 
     def goal_half_width(self, level: int = 1) -> float:
         """Half-width of the square goal region at a resolution level [m]: ``goal_tolerance``, or
@@ -202,6 +214,15 @@ class PlanResult:
     words : list of str
         The steering word of each exact piece of ``path`` (``L``, ``S``,
         ``R`` letters), in order.
+    curvature : numpy.ndarray
+        (M,) signed curvature at each point of ``path`` [1/m] (left > 0).
+    continuous_curvature : bool
+        Whether ``path`` is continuous in curvature (clothoid turns).
+    max_curvature_rate : float
+        The curvature rate sigma_max it was built for [1/m^2].
+    curvature_note : str
+        Why the path is not continuous in curvature although that was asked
+        (no collision-free clothoid connection), else empty.
     """
 
     states: np.ndarray
@@ -229,6 +250,10 @@ class PlanResult:
     optimize_time: float = 0.0
     shot: bool = False
     words: list = field(default_factory=list, repr=False)
+    curvature: np.ndarray | None = field(default=None, repr=False)
+    continuous_curvature: bool = False
+    max_curvature_rate: float = 0.0
+    curvature_note: str = ""
 
     def explored_arcs(self, samples: int = 6) -> np.ndarray:
         """Every generated action as a polyline, (G, samples + 1, 2) [m]."""
@@ -368,32 +393,33 @@ class Planner:
         states[:, 2] = wrap_angle(states[:, 2])
         n_steps = len(outcome.actions)
         pieces = lattice_pieces(outcome, lattice)
-        lattice_path = _sample_pieces([p.path for p in pieces], s.path_spacing, states[:1])
+        lattice_path, _ = _sample_chain([p.path for p in pieces], s.path_spacing, states[:1])
         lattice_length = sum(p.path.length for p in pieces)
         final, cost, optimize_time, lattice_cost = pieces, outcome.cost, 0.0, outcome.cost
         ends_with_shot = outcome.shot is not None
-        if s.optimizes:
+        continuous, cc_note = False, ""
+        if s.optimizes or s.smooths:
             started = time.perf_counter()
             checker = _checker(world, lattice)
-            rho_steer = rho
-            steering = Steering(lambda a, b: sorted(dubins_words(a, b, rho_steer), key=lambda w: w.length),
-                                lambda a, p: [shortest_path_to_point(a, p, rho_steer)])
-            optimizer = PathOptimizer(checker, steering, not s.goal_heading, budget.deadline, cancel)
             chain = _checked(pieces, checker)
             lattice_cost = sum(p.cost for p in chain)
-            final = optimizer.run(chain)
-            alternative = outcome.alternative
-            # The runner-up may be another route: optimise it too when it is not far dearer.
-            if alternative is not None and alternative.cost <= 1.25 * outcome.cost:
-                other = optimizer.run(_checked(lattice_pieces(alternative, lattice), checker))
-                if sum(p.cost for p in other) < sum(p.cost for p in final) - 1e-9:
-                    final, ends_with_shot = other, alternative.shot is not None
+            final = chain
+            if s.optimizes:
+                optimizer = PathOptimizer(checker, dubins_steering(rho), not s.goal_heading, budget.deadline, cancel)
+                final = optimizer.run(chain)
+            if s.smooths:
+                smoother = PathOptimizer(checker, cc_steering(s.vehicle), not s.goal_heading, budget.deadline, cancel)
+                smooth, cc_note = smoother.rebuild(final)
+                if smooth is not None:
+                    final, continuous = smooth, True
             cost = sum(p.cost for p in final)
             optimize_time = time.perf_counter() - started
             if cancel is not None and cancel.is_set():  # a cancel that came while optimising still cancels
                 budget.check()
-        path = lattice_path if final is pieces else _sample_pieces([p.path for p in final], s.path_spacing,
-                                                                   states[:1])
+        if final is pieces:
+            path, curvature = lattice_path, _sample_chain([p.path for p in pieces], s.path_spacing, states[:1])[1]
+        else:
+            path, curvature = _sample_chain([p.path for p in final], s.path_spacing, states[:1])
         length = sum(p.path.length for p in final)
         return PlanResult(
             states=states, actions=outcome.actions,
@@ -405,8 +431,25 @@ class Planner:
             search_time=total_search, planning_time=budget.elapsed(), step=lattice.step, rho=rho,
             goal_half_width=s.goal_half_width(lattice.level), lattice_path=lattice_path,
             lattice_length=lattice_length, lattice_cost=lattice_cost, optimize_time=optimize_time,
-            shot=ends_with_shot,
-            words=[p.path.word for p in final])
+            shot=ends_with_shot, words=[p.path.word for p in final], curvature=curvature,
+            continuous_curvature=continuous, max_curvature_rate=s.vehicle.curvature_rate,
+            curvature_note=cc_note)
+
+
+def dubins_steering(rho: float) -> Steering:
+    """Exact Dubins connections of turning radius ``rho`` [m]: every word, shortest first."""
+    return Steering(lambda a, b: sorted(dubins_words(a, b, rho), key=lambda w: w.length),
+                    lambda a, p: [shortest_path_to_point(a, p, rho)])
+
+
+def cc_steering(vehicle: VehicleParams) -> Steering:
+    """Continuous-curvature connections (:mod:`.cc_paths`) within the vehicle's curvature and its rate."""
+    kappa, sigma = 1.0 / vehicle.min_turning_radius, vehicle.curvature_rate
+
+    def to_point(a, p):
+        path = cc_shortest_path_to_point(a, p, kappa, sigma)
+        return [] if path is None else [path]
+    return Steering(lambda a, b: cc_paths(a, b, kappa, sigma), to_point)
 
 
 def lattice_pieces(outcome, lattice: Lattice) -> list[Piece]:
@@ -425,7 +468,7 @@ def _checked(pieces: list[Piece], checker: ConnectionChecker) -> list[Piece]:
     out = []
     for piece in pieces:
         poses = checker.sample(piece.path)
-        out.append(Piece(piece.path, poses, checker.cost(poses)))
+        out.append(Piece(piece.path, poses, checker.cost(poses, piece.path.length)))
     return out
 
 
@@ -436,13 +479,23 @@ def _checker(world: World, lattice: Lattice) -> ConnectionChecker:
     return ConnectionChecker(world, lattice.step, spacing)
 
 
-def _sample_pieces(paths, spacing: float, first: np.ndarray) -> np.ndarray:
-    """Poses along a chain of exact paths, at most ``spacing`` apart [m]; headings wrapped."""
-    blocks = [np.asarray(first, dtype=float)[:1]]
-    blocks += [p.sample(spacing)[1:] for p in paths]
-    path = np.concatenate(blocks)
-    path[:, 2] = wrap_angle(path[:, 2])
-    return path
+def _sample_chain(paths, spacing: float, first: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Poses along a chain of exact paths, at most ``spacing`` apart [m] (headings wrapped), and the
+    curvature at each pose [1/m]; where a Dubins path's curvature jumps (at its junctions) a pose
+    takes the curvature of what follows it."""
+    poses, kappas, end = [np.asarray(first, dtype=float)[:1]], [], 0.0
+    for path in paths:
+        if hasattr(path, "sample_with_curvature"):  # Dubins: one curvature per interval
+            samples, kappa = path.sample_with_curvature(spacing)
+            end = kappa[-1] if len(kappa) else end
+        else:  # continuous curvature: one value per pose
+            samples, at_poses = path.sample(spacing)
+            kappa, end = at_poses[:-1], at_poses[-1]
+        poses.append(samples[1:])
+        kappas.append(kappa)
+    out = np.concatenate(poses)
+    out[:, 2] = wrap_angle(out[:, 2])
+    return out, np.concatenate(kappas + [np.array([end])])
 
 
 def _close_level(stats: dict, before: tuple, budget: Budget) -> None:

@@ -45,7 +45,24 @@ def plot_plan(path, world, start, goal, result=None, goal_half_width=None, title
     xmin, ymin, xmax, ymax = world.bounds
     width = 8.0
     height = max(2.5, width * (ymax - ymin) / (xmax - xmin))
-    fig, ax = plt.subplots(figsize=(width, height))
+    profile = result is not None and result.curvature is not None and len(result.path) > 1
+    if profile:  # the curvature profile kappa(s) under the map: where a Dubins path jumps, a CC path ramps
+        fig, (ax, kax) = plt.subplots(2, 1, figsize=(width, height + 2.0),
+                                      gridspec_kw={"height_ratios": [height, 2.0]})
+        s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(result.path[:, :2], axis=0).T))])
+        if result.continuous_curvature:
+            kax.plot(s, result.curvature, color="crimson", lw=1.0)
+        else:  # piecewise constant: each point carries the curvature of what follows it
+            kax.step(s, result.curvature, where="post", color="crimson", lw=1.0)
+        kax.axhline(1 / result.rho, color="grey", lw=0.6, ls=":")
+        kax.axhline(-1 / result.rho, color="grey", lw=0.6, ls=":")
+        kind = "continuous" if result.continuous_curvature else "jumps at arc/straight junctions"
+        kax.set_title(f"curvature along the path ({kind})", fontsize=8)
+        kax.set_xlabel("s [m]")
+        kax.set_ylabel("kappa [1/m]")
+        kax.set_xlim(0, s[-1])
+    else:
+        fig, ax = plt.subplots(figsize=(width, height))
     _draw_world(ax, world)
     if result is not None:
         arcs = result.explored_arcs()

@@ -151,7 +151,7 @@ class Shots:
             path = shortest_path_to_point((x, y, theta), self.goal, self.rho)
         else:
             path = shortest_path((x, y, theta), self.goal, self.rho)
-        cost = self.checker.cost(self.checker.sample(path))
+        cost = self.checker.cost(self.checker.sample(path), path.length)
         self.tried += 1
         self.free += cost < math.inf
         self.time += time.perf_counter() - started
@@ -188,9 +188,6 @@ class SearchOutcome:
     shot : DubinsPath or None
         The analytic shot from the last state to the goal, when the path
         ends with one (its cost is in ``cost``).
-    alternative : SearchOutcome or None
-        The runner-up of the lattice's own path and the best shot, when they
-        differ: possibly another route, worth optimising too.
     """
 
     states: np.ndarray
@@ -201,7 +198,6 @@ class SearchOutcome:
     tree: np.ndarray = field(repr=False)
     search_time: float = 0.0
     shot: DubinsPath | None = None
-    alternative: "SearchOutcome | None" = field(default=None, repr=False)
 
 
 def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic,
@@ -314,20 +310,12 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
                 total = costs[sid] + math.ceil(shot_cost * COST_SCALE)
                 if candidate is None or total < candidate[0]:
                     candidate = (total, sid, path)
-            elapsed = time.perf_counter() - started
-            own = _outcome(sid, table, lattice, explored, elapsed, path, total) if shot_cost < math.inf else \
-                _outcome(sid, table, lattice, explored, elapsed)
-            if candidate is None or candidate[1] == sid:
-                return own
-            best_shot = _outcome(candidate[1], table, lattice, explored, elapsed, candidate[2], candidate[0])
             # Ending here, in the region, would save at least the distance to the goal point: a
             # candidate costlier than that loses to the lattice's own path.
-            chosen, other = (best_shot, own) if candidate[0] <= costs[sid] + math.hypot(x - gx, y - gy) * \
-                COST_SCALE else (own, best_shot)
-            # The shot and the lattice may have taken different routes (through a slow zone rather
-            # than round it), which no local optimisation turns into each other: the optimiser tries both.
-            chosen.alternative = other
-            return chosen
+            if candidate is None or candidate[0] > costs[sid] + math.hypot(x - gx, y - gy) * COST_SCALE:
+                return _outcome(sid, table, lattice, explored, time.perf_counter() - started)
+            return _outcome(candidate[1], table, lattice, explored, time.perf_counter() - started,
+                            candidate[2], candidate[0])
         if shots is not None:
             # Distance, not h, paces the shots: it bounds a shot's length whatever the heuristic
             # (h is 0 everywhere for Dijkstra, and the wavefront's can be infinite).

@@ -26,6 +26,10 @@ Violation kinds
     arc of the minimum radius allows.
 ``curvature``
     Three consecutive points turn tighter than the minimum radius.
+``curvature_rate``
+    (Only when ``max_curvature_rate`` is given.)  The curvature estimated
+    from consecutive points changes faster per metre than it allows: a jump
+    where an arc meets a straight, which a steering servo cannot follow.
 ``bounds``
     A segment leaves the world's bounds.
 ``obstacle``
@@ -45,8 +49,8 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-KINDS = ("malformed", "start", "goal", "gap", "reverse", "heading", "curvature", "bounds", "obstacle",
-         "occupied", "impassable")
+KINDS = ("malformed", "start", "goal", "gap", "reverse", "heading", "curvature", "curvature_rate", "bounds",
+         "obstacle", "occupied", "impassable")
 
 
 @dataclass(frozen=True)
@@ -140,7 +144,8 @@ def _grid_segments(xy: np.ndarray, geometry, bad: np.ndarray, outside_bad: bool)
 def validate_path(path, start, goal, goal_half_width: float, min_radius: float, world,
                   max_gap: float = 0.11, occupied_threshold: int = 65, allow_unknown: bool = True,
                   goal_heading=None, goal_heading_tolerance: float = 0.0,
-                  radius_tolerance: float = 0.02) -> list[Violation]:
+                  radius_tolerance: float = 0.02, max_curvature_rate: float | None = None,
+                  curvature_tolerance: float = 0.05) -> list[Violation]:
     """Check a densely sampled path; return every violation found.
 
     Parameters
@@ -176,6 +181,18 @@ def validate_path(path, start, goal, goal_half_width: float, min_radius: float, 
     radius_tolerance : float
         Relative slack on the radius and heading checks, for rounding in the
         path's points.
+    max_curvature_rate : float, optional
+        Largest allowed change of curvature per metre sigma_max [1/m^2]; when
+        given, the curvature of every three consecutive points (the signed
+        circumcircle) is estimated and the change between consecutive
+        estimates, over the arc length between them, must stay within it.
+    curvature_tolerance : float
+        Slack of that check: a change of ``(1 + curvature_tolerance) x
+        sigma_max x ds + curvature_tolerance / min_radius`` is allowed between
+        estimates ds apart, for the estimate's error (the circle through three
+        points of a clothoid is not its curvature at the middle one) and the
+        rounding of the points.  With 5 cm samples that is about 0.09 /m beside
+        a Dubins junction's jump of 1 / min_radius (1.75 /m for the TXT-1).
 
     Returns
     -------
@@ -251,6 +268,17 @@ def validate_path(path, start, goal, goal_half_width: float, min_radius: float, 
     for i in np.flatnonzero(tight):
         out.append(Violation("curvature", int(i + 1),
                              f"turning radius {radius[i]:.3f} m at point {i + 1} < minimum {min_radius:.3f} m"))
+
+    if max_curvature_rate is not None and len(xy) >= 4:
+        signed = np.where(radius > 0, np.sign(step[:-1, 0] * step[1:, 1] - step[:-1, 1] * step[1:, 0]) / radius, 0.0)
+        ds = gaps[1:-1]  # estimate k sits on point k + 1; consecutive ones are one segment apart
+        allowed = (1 + curvature_tolerance) * max_curvature_rate * ds + curvature_tolerance / min_radius
+        change = np.abs(np.diff(signed))
+        for i in np.flatnonzero(change > allowed):
+            out.append(Violation("curvature_rate", int(i + 1),
+                                 f"curvature changes by {change[i]:.3f} 1/m between points {i + 1} and {i + 2}, "
+                                 f"{ds[i]:.3f} m apart: more than sigma_max {max_curvature_rate:.3f} 1/m^2 allows "
+                                 f"({allowed[i]:.3f} 1/m with the tolerance)"))
 
     # Collisions, segment by segment.  Bounds are a box, so a segment is inside iff both ends are.
     xmin, ymin, xmax, ymax = world.bounds

@@ -45,14 +45,24 @@ class VehicleParams:
         Distance L between front and rear axles [m], > 0.
     max_steer : float
         Maximum steering angle phi_max [rad], in (0, pi/2).
+    max_steering_rate : float
+        How fast the steering can turn [rad/s], > 0: it bounds how fast the
+        curvature may change along a continuous-curvature path.  The TXT-1's
+        3.0 rad/s is an estimate (README, "Continuous curvature"): measure yours.
+    max_curvature_rate : float
+        The same bound given directly as the curvature's change per metre
+        sigma_max [1/m^2]; 0 (the default) derives it from
+        ``max_steering_rate``.
     """
 
     velocity: float = 1.0
     wheelbase: float = 0.33
     max_steer: float = math.pi / 6
+    max_steering_rate: float = 3.0
+    max_curvature_rate: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("velocity", "wheelbase", "max_steer"):
+        for name in ("velocity", "wheelbase", "max_steer", "max_steering_rate", "max_curvature_rate"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise InvalidInput(f"vehicle.{name} must be a finite number, got {value!r}")
@@ -63,11 +73,29 @@ class VehicleParams:
         if not 0 < self.max_steer < math.pi / 2:
             raise InvalidInput(
                 f"vehicle.max_steer must be in (0, pi/2) rad, got {self.max_steer}")
+        if self.max_steering_rate <= 0:
+            raise InvalidInput(f"vehicle.max_steering_rate must be > 0 rad/s, got {self.max_steering_rate}")
+        if self.max_curvature_rate < 0:
+            raise InvalidInput(f"vehicle.max_curvature_rate must be >= 0 1/m^2 (0 = from max_steering_rate), "
+                               f"got {self.max_curvature_rate}")
 
     @property
     def min_turning_radius(self) -> float:
         """Minimum turning radius rho = L / tan(phi_max) [m]."""
         return self.wheelbase / math.tan(self.max_steer)
+
+    @property
+    def curvature_rate(self) -> float:
+        """Largest change of curvature per metre sigma_max [1/m^2].
+
+        ``max_curvature_rate`` when set, else max_steering_rate / (v L): the
+        curvature is tan(phi) / L, whose rate d(kappa)/dt = phi' / (L cos^2 phi)
+        is smallest at phi = 0, so this is the conservative value; per metre,
+        divide by v.
+        """
+        if self.max_curvature_rate > 0:
+            return self.max_curvature_rate
+        return self.max_steering_rate / (self.velocity * self.wheelbase)
 
 
 def wrap_angle(theta):
