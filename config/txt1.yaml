@@ -30,7 +30,7 @@
     analytic_expansion: true
     optimize_path: true
     continuous_curvature: true     # clothoid turns (G2); the Dubins path, said so in the status, where none fit
-    refine_grid_states: 10000
+    refine_grid_states: 50000
     paper_mode: false
     # Map handling (Nav2 conventions).
     occupied_threshold: 65

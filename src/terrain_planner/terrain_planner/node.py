@@ -121,7 +121,7 @@ def parameter_specs() -> tuple[ParamSpec, ...]:
         ParamSpec("optimize_path", True, "Replace the lattice path by cheaper exact Dubins connections."),
         ParamSpec("continuous_curvature", True, "Publish a continuous-curvature path (clothoid turns within "
                   "max_steering_rate); the Dubins path, said so in the status, where none is collision-free."),
-        ParamSpec("refine_grid_states", 10_000, "Also search the next finer level, keeping the cheaper path, "
+        ParamSpec("refine_grid_states", 50_000, "Also search the next finer level, keeping the cheaper path, "
                   "when its grid has at most this many states [states]; 0 = off.", (0, 2 ** 31 - 1)),
         ParamSpec("paper_mode", False, "The paper's method unchanged: no shots, no optimisation, no extra level."),
         ParamSpec("occupied_threshold", 65, "Map cells with a value >= this are obstacles [0..100 scale].",

@@ -130,7 +130,10 @@ class PathOptimizer:
             before = sum(p.cost for p in pieces)
             # The first round keeps to the path's own route (short gaps only), so a cheaper far
             # connection through a slow zone cannot pre-empt the route round it being optimised.
+            count = len(pieces)
             pieces = self._shortcuts(pieces, local=round_ == 0)
+            if round_ > 0 and len(pieces) == count:
+                break  # no new shortcut: the refinement has already been through every pose
             pieces = self._refine(pieces)
             if round_ > 0 and sum(p.cost for p in pieces) > before * (1 - 1e-3):
                 break
@@ -153,7 +156,7 @@ class PathOptimizer:
         costs = np.cumsum([0.0] + [p.cost for p in pieces])
         while i < n:
             start = pieces[i].path.start
-            for j in range(n, i, -1):
+            for j in (i + gap for gap in _gaps(n - i, 1)):
                 limit = (costs[j] - costs[i]) * (1 + slack) if j > i + 1 else math.inf
                 piece = self._first_free(self._connect(start, pieces[j - 1].path.end, j == n), limit)
                 if piece is not None:
@@ -201,17 +204,15 @@ class PathOptimizer:
         while i < len(pieces) - 1 and not self.out_of_time():
             n = len(pieces)
             costs = np.cumsum([0.0] + [p.cost for p in pieces])
-            # The farthest first, halving the gap, then every short gap (where most detours are undone).
-            gaps, gap = set(range(2, min(n - i, 8) + 1)), n - i
-            while gap > 8 and not local:
-                gaps.add(gap)
-                gap //= 2
-            for gap in sorted(gaps, reverse=True):
+            for gap in _gaps(n - i, 2, local):
                 j = i + gap
+                candidates = self._connect(pieces[i].path.start, pieces[j - 1].path.end, j == n)
+                # A far connection gets its shortest word only: the others mostly collide where it
+                # does (a maze would pay six checks a try); short ones get every word.
+                candidates = candidates[:1] if gap > 8 else candidates
                 # A connection that costs the same is kept too: fewer pieces leave the refinement room
                 # (a straight run of lattice actions becomes one piece whose end can then move).
-                piece = self._try(pieces[i].path.start, pieces[j - 1].path.end, j == n, costs[j] - costs[i],
-                                  slack=1e-9)
+                piece = self._try(None, None, j == n, costs[j] - costs[i], candidates, slack=1e-9)
                 if piece is not None:
                     pieces[i:j] = [piece]
                     self.kept += 1
@@ -255,3 +256,13 @@ class PathOptimizer:
             turn /= 2
             shift /= 2
         return pieces
+
+
+def _gaps(span: int, shortest: int, local: bool = False) -> list[int]:
+    """Gaps to try from a pose with ``span`` pieces after it: the farthest first, halving down to 8
+    (unless ``local``), then every gap from 8 down to ``shortest``, where most detours are undone."""
+    gaps, gap = set(range(shortest, min(span, 8) + 1)), span
+    while gap > 8 and not local:
+        gaps.add(gap)
+        gap //= 2
+    return sorted(gaps, reverse=True)

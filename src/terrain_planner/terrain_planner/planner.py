@@ -103,7 +103,7 @@ class PlannerSettings:
     analytic_expansion: bool = True
     optimize_path: bool = True
     continuous_curvature: bool = True
-    refine_grid_states: int = 10_000
+    refine_grid_states: int = 50_000
     paper_mode: bool = False
 
     def __post_init__(self) -> None:
