@@ -93,13 +93,18 @@ class ConnectionChecker:
         """
         if connection.length < 4 * self.reach:
             return False
-        out = connection.sample(self.reach)
-        xy = (out[0] if isinstance(out, tuple) else out)[:, :2]
-        world = self.world
-        if not world.inside_bounds(xy[:, 0], xy[:, 1]).all():
-            return True
-        near = ~self.clear.clear_at(xy[:, 0], xy[:, 1])
-        return bool(near.any() and world.blocked_points(xy[near, 0], xy[near, 1]).any())
+        xmin, ymin, xmax, ymax = self.world.bounds
+        index, flags = self.clear.index, self.clear.flags
+        near_x, near_y = [], []
+        # A few dozen points: plain Python beats numpy's per-call cost here.
+        for x, y in _points_along(connection, self.reach):
+            if not (xmin <= x <= xmax and ymin <= y <= ymax):
+                return True
+            i = index(x, y)
+            if i < 0 or flags[i] != 1:
+                near_x.append(x)
+                near_y.append(y)
+        return bool(near_x) and bool(self.world.blocked_points(np.array(near_x), np.array(near_y)).any())
 
     def cost(self, poses: np.ndarray, length: float | None = None) -> float:
         """Terrain cost of the path through ``poses`` [normalised m], or inf when it collides.
@@ -153,3 +158,36 @@ class ConnectionChecker:
         if total < math.inf:
             self.free += 1
         return total
+
+
+def _points_along(connection, step: float):
+    """Positions (x [m], y [m]) along a connection at most ``step`` apart (arc length), ends included.
+
+    Dubins paths (``word``, ``lengths``, ``rho``) are walked in closed form with :mod:`math`;
+    anything else is sampled by its own ``sample``.
+    """
+    if not hasattr(connection, "rho"):
+        out = connection.sample(step)
+        return (out[0] if isinstance(out, tuple) else out)[:, :2].tolist()
+    x, y, theta = connection.start
+    rho = connection.rho
+    points = [(x, y)]
+    cos, sin = math.cos, math.sin
+    for letter, length in zip(connection.word, connection.lengths):
+        if length <= 0.0:
+            continue
+        n = max(1, math.ceil(length / step))
+        steer = 1 if letter == "L" else -1 if letter == "R" else 0
+        for k in range(1, n + 1):
+            s = length * k / n
+            if steer == 0:
+                points.append((x + s * cos(theta), y + s * sin(theta)))
+            else:
+                end = theta + steer * s / rho
+                points.append((x + steer * rho * (sin(end) - sin(theta)), y - steer * rho * (cos(end) - cos(theta))))
+        if steer == 0:
+            x, y = x + length * cos(theta), y + length * sin(theta)
+        else:
+            end = theta + steer * length / rho
+            x, y, theta = x + steer * rho * (sin(end) - sin(theta)), y - steer * rho * (cos(end) - cos(theta)), end
+    return points

@@ -73,6 +73,10 @@ class Steering:
 
     to_pose: Callable
     to_point: Callable
+    #: Optional ``(start, goal) -> length [m]`` and ``(start, point) -> length`` of the shortest
+    #: connection, cheaper than building the candidates: the refinement's first test.
+    pose_length: Callable | None = None
+    point_length: Callable | None = None
 
 
 class PathOptimizer:
@@ -182,6 +186,13 @@ class PathOptimizer:
                 return piece
         return None
 
+    def _shortest(self, start, end, last: bool) -> float:
+        """Length of the shortest connection [m] (0 when the steering cannot say cheaply)."""
+        steering = self.steering
+        if last and self.free_end:
+            return steering.point_length(start, end[:2]) if steering.point_length else 0.0
+        return steering.pose_length(start, end) if steering.pose_length else 0.0
+
     def _connect(self, start, end, last: bool):
         if last and self.free_end:
             return self.steering.to_point(start, end[:2])
@@ -238,10 +249,14 @@ class PathOptimizer:
                             (x + c * shift, y + s * shift, theta), (x - c * shift, y - s * shift, theta))
                 budget = pieces[k - 1].cost + pieces[k].cost
                 last = k == len(pieces) - 1
+                before_start, after_end = pieces[k - 1].path.start, pieces[k].path.end
                 for pose in variants:
-                    into = self._connect(pieces[k - 1].path.start, pose, False)
-                    out = self._connect(pose, pieces[k].path.end, last)
-                    # Lengths first: most moves are refused without sampling anything.
+                    # Lengths first: most moves are refused without building or sampling anything.
+                    if self._shortest(before_start, pose, False) + self._shortest(pose, after_end, last) \
+                            >= budget - 1e-9:
+                        continue
+                    into = self._connect(before_start, pose, False)
+                    out = self._connect(pose, after_end, last)
                     if not into or not out or into[0].length + out[0].length >= budget - 1e-9:
                         continue
                     before = self._try(None, None, False, budget - out[0].length, into)

@@ -21,7 +21,8 @@ from .errors import (GoalInCollision, GoalOutsideMap, GridTooLarge, InvalidInput
 from .heuristics import HEURISTICS, CellGrid, GoalRegion, Heuristic, build_heuristic
 from .connections import ConnectionChecker
 from .cc_paths import cc_paths, cc_shortest_path_to_point
-from .dubins import DubinsPath, dubins_words, shortest_path_to_point
+from .dubins import (DubinsPath, dubins_words, shortest_length, shortest_length_to_point,
+                     shortest_path_to_point)
 from .optimize import PathOptimizer, Piece, Steering
 from .search import COST_MODELS, Budget, Shots, astar
 from .vehicle import Lattice, VehicleParams, arc_points, wrap_angle
@@ -439,7 +440,8 @@ class Planner:
 def dubins_steering(rho: float) -> Steering:
     """Exact Dubins connections of turning radius ``rho`` [m]: every word, shortest first."""
     return Steering(lambda a, b: sorted(dubins_words(a, b, rho), key=lambda w: w.length),
-                    lambda a, p: [shortest_path_to_point(a, p, rho)])
+                    lambda a, p: [shortest_path_to_point(a, p, rho)],
+                    lambda a, b: shortest_length(a, b, rho), lambda a, p: shortest_length_to_point(a, p, rho))
 
 
 def cc_steering(vehicle: VehicleParams) -> Steering:
