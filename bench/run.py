@@ -25,6 +25,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
+import quality  # noqa: E402
 from worlds import field_100m, maze_50m, world_from  # noqa: E402
 
 from terrain_planner.planner import Planner, PlannerSettings  # noqa: E402
@@ -90,6 +91,12 @@ TARGETS = [
     ("peak memory, field_100m at i = 4 (one run, fresh process)", "field_100m_i4_only",
      _le("peak_rss_mb_i4", 600.0, "MB")),
     ("warehouse, map and mask messages to path", "warehouse_speed_from_msg", _le("total_min_s", 1.5)),
+    # Issue 11: shots, optimisation and continuous curvature may cost at most 1.3 x the figures of
+    # bfc6d29 (field_100m 0.34 s cold, 0.22 s warm; maze_50m 1.55 s), and no more memory (321 MB).
+    ("no regression: field_100m cold <= 1.3 x 0.34 s", "field_100m", _le("total_min_s", 0.442)),
+    ("no regression: field_100m warm replan <= 1.3 x 0.22 s", "field_100m_warm_replan", _le("total_min_s", 0.286)),
+    ("no regression: maze_50m <= 1.3 x 1.55 s", "maze_50m", _le("total_min_s", 2.015)),
+    ("no regression: peak memory at i = 4 <= 321 MB", "field_100m_i4_only", _le("peak_rss_mb_i4", 321.0, "MB")),
 ]
 
 
@@ -125,7 +132,9 @@ def row(name, heuristic, result, convert_s, total_s):
 
 
 def scenario_case(path, heuristic):
-    scenario = load_scenario(path).with_settings(heuristic=heuristic)
+    """A scenario file by the paper's method (paper mode): the rows that reproduce its figures;
+    bench/quality.py times the default planner (shots, optimisation, continuous curvature)."""
+    scenario = load_scenario(path).with_settings(heuristic=heuristic, paper_mode=True)
 
     def case():
         started = time.perf_counter()
@@ -356,6 +365,16 @@ def main() -> int:
                   f"{r['scipy_dijkstra_s']:.3f} s (+ {r['scipy_graph_s']:.3f} s to build its {r['scipy_edges']} "
                   f"edges); ratio {r['ratio_to_scipy']:.2f} (fastest to fastest {r['ratio_to_scipy_min']:.2f}); "
                   f"same values: {r['same_values_as_scipy']}", flush=True)
+    extra = {}
+    extra_targets = []
+    if not args.only or "quality" in args.only:
+        print("\npath quality (CPU time, fastest run):", flush=True)
+        extra["quality"], found = quality.quality_rows(args.runs)
+        extra_targets += found
+    if not args.only or "curvature" in args.only:
+        print("\ncontinuous curvature against the Dubins-optimised path:", flush=True)
+        extra["curvature"], found, extra["sigma_sweep"] = quality.curvature_rows(args.runs)
+        extra_targets += found
     try:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
                                 cwd=HERE).stdout.strip()
@@ -376,8 +395,9 @@ def main() -> int:
             "loadavg_end": [round(v, 2) for v in load_end],
             "columns": {"total_s": "median of the runs", "total_min_s": "fastest run (targets are judged on it)",
                         "total_max_s": "slowest run"}}
-    targets = judge_targets(rows)
-    (out / "latest.json").write_text(json.dumps({"meta": meta, "rows": rows, "targets": targets}, indent=1))
+    targets = judge_targets(rows) + extra_targets
+    (out / "latest.json").write_text(json.dumps({"meta": meta, "rows": rows, "targets": targets, **extra},
+                                                indent=1, default=float))
     keys = ["scenario", "heuristic", "total_s", "total_min_s", "total_max_s", "convert_s", "heuristic_s", "search_s",
             "explored_states", "expansions_per_s", "length_m", "cost", "resolution", "peak_rss_mb"]
     load = lambda v: " ".join(f"{x:.2f}" for x in v)  # noqa: E731
@@ -389,6 +409,24 @@ def main() -> int:
              "| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
     for r in rows:
         lines.append("| " + " | ".join(f"{r[k]:.4g}" if isinstance(r[k], float) else str(r[k]) for k in keys) + " |")
+    if "quality" in extra:
+        lines += ["", "Path quality (default planner; CPU time of the fastest run):", "",
+                  "| case | length m | lattice length m | reference m | above reference | CPU s |", "|---|---|---|---|---|---|"]
+        lines += [f"| {q['case']} | {q['length_m']:.2f} | {q['lattice_length_m']:.2f} | "
+                  f"{'' if q['reference_m'] is None else format(q['reference_m'], '.2f')} | "
+                  f"{'' if q['gap'] is None else format(100 * q['gap'], '+.2f') + ' %'} | {q['cpu_s']:.3f} |"
+                  for q in extra["quality"]]
+    if "curvature" in extra:
+        lines += ["", "Continuous curvature (TXT-1 sigma_max) against the Dubins-optimised path:", "",
+                  "| case | Dubins m | CC m | longer by | time ratio | CC | max dkappa 1/m per sample |",
+                  "|---|---|---|---|---|---|---|"]
+        lines += [f"| {c['case']} | {c['dubins_length_m']:.2f} | {c['cc_length_m']:.2f} | "
+                  f"{100 * (c['ratio'] - 1):+.2f} % | {c['time_ratio']:.2f} | {'yes' if c['continuous'] else 'no'} | "
+                  f"{c['max_kappa_jump']:.3f} |" for c in extra["curvature"]]
+        lines += ["", "| sigma_max 1/m^2 | CC length above Dubins, median | worst | scenarios with a CC path |",
+                  "|---|---|---|---|"]
+        lines += [f"| {w['sigma_max']:.2f} | {w['median_pct']:+.2f} % | {w['worst_pct']:+.2f} % | "
+                  f"{w['cc_cases']}/{w['cases']} |" for w in extra["sigma_sweep"]]
     if targets:
         lines += ["", "Targets, judged on the fastest run:", "", "| target | limit | measured | met |", "|---|---|---|---|"]
         lines += [f"| {t['target']} | {t['limit']} | {t['measured']}{' ' + t['unit'] if t['unit'] else ''} | {'yes' if t['met'] else '**missed**'} |"

@@ -63,3 +63,12 @@ def test_primitives_land_on_lattice_headings(level):
 def test_bad_vehicles_are_rejected(kwargs):
     with pytest.raises(InvalidInput):
         VehicleParams(**kwargs)
+
+
+def test_curvature_rate_comes_from_the_steering_rate_or_is_given():
+    assert VehicleParams().curvature_rate == pytest.approx(3.0 / (1.0 * 0.33))
+    assert VehicleParams(velocity=2.0, max_steering_rate=1.0).curvature_rate == pytest.approx(1.0 / 0.66)
+    assert VehicleParams(max_curvature_rate=4.0).curvature_rate == 4.0
+    for bad in (dict(max_steering_rate=0.0), dict(max_steering_rate=math.nan), dict(max_curvature_rate=-1.0)):
+        with pytest.raises(InvalidInput, match="max_"):
+            VehicleParams(**bad)

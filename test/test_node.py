@@ -281,3 +281,18 @@ def test_goal_heading_used_only_when_asked(harness):
     status, path = _plan(h, (1.0, 1.0, 0.0), (7.0, 2.0, math.pi / 2))
     yaw = path_xy(path)[-1, 2]
     assert abs((yaw - math.pi / 2 + math.pi) % (2 * math.pi) - math.pi) <= 0.2 + 1e-6
+
+
+def test_a_path_too_tight_for_clothoids_says_so_in_its_status(harness):
+    from terrain_planner_msgs.msg import PlannerStatus
+
+    h = harness
+    # A corridor y in [1.0, 2.15) m and a car whose U-turn is 1.147 m wide: Dubins fits, clothoids do not.
+    wheelbase = 0.5735 * math.tan(math.pi / 6)
+    h.start_planner(wheelbase=wheelbase)
+    h.send_map(map_msg(grid([(0.0, 0.0, 10.0, 1.0), (0.0, 2.15, 10.0, 4.0)])))
+    h.send_terrain(terrain_msg())
+    status, path = _plan(h, (5.0, 1.0015, 0.0), (2.0, 1.0015 + 1.147))
+    assert status.code == PlannerStatus.SUCCESS
+    assert "too tight a place for the clothoids" in status.message, status.message
+    assert path.poses

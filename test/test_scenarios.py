@@ -141,8 +141,20 @@ def test_cli_json_by_default_shoots_to_the_goal_point():
     assert out["shot"] and out["path"][-1][:2] == pytest.approx([9.0, 0.5], abs=1e-4)
     assert out["length_m"] <= out["lattice_length_m"] + 1e-9 and out["cost"] <= out["lattice_cost"] + 1e-9
     assert out["optimize_time_s"] > 0
-    plain = json.loads(run_cli("plan", "config/scenarios/exp2_large_area.yaml", "--json", "--no-optimize").stdout)
+    assert out["continuous_curvature"] is True and out["curvature_note"] == ""
+    assert out["max_curvature_rate"] == pytest.approx(3.0 / 0.33)
+    kappa = np.array(out["curvature"])
+    assert len(kappa) == len(out["path"]) and np.abs(kappa).max() <= 1 / 0.5716 + 1e-3
+    assert np.abs(np.diff(kappa)).max() <= out["max_curvature_rate"] * 0.05 + 1e-4
+    plain = json.loads(run_cli("plan", "config/scenarios/exp2_large_area.yaml", "--json", "--no-optimize",
+                               "--no-continuous-curvature").stdout)
     assert plain["optimize_path"] is False and plain["length_m"] == plain["lattice_length_m"]
+    assert plain["continuous_curvature"] is False
+    jumps = np.abs(np.diff(plain["curvature"])).max()
+    assert jumps >= 0.999 / 0.5716   # Dubins: full lock at once, from straight (or from the other lock)
+    slow = json.loads(run_cli("plan", "config/scenarios/exp2_large_area.yaml", "--json",
+                              "--max-steering-rate", "1.0").stdout)
+    assert slow["max_curvature_rate"] == pytest.approx(1.0 / 0.33) and slow["length_m"] > out["length_m"]
 
 
 def test_cli_failure_is_json_and_non_zero(tmp_path):
