@@ -4,8 +4,8 @@ import subprocess
 import sys
 import textwrap
 
-CORE = ["cli", "errors", "grids", "heuristics", "maps", "planner", "plotting", "scenario", "search",
-        "terrain", "validation", "vehicle", "world"]
+CORE = ["cc_paths", "cli", "connections", "dubins", "errors", "grids", "heuristics", "maps", "optimize", "planner",
+        "plotting", "scenario", "search", "terrain", "validation", "vehicle", "world"]
 
 
 def test_core_modules_import_no_ros():
