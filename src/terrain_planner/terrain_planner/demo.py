@@ -133,7 +133,8 @@ def _report(status: PlannerStatus, plans, planner: PlannerNode, scenario, out: P
     if status.code != PlannerStatus.SUCCESS:
         return 1
     print(f"  path length {status.path_length:.3f} m, travel time {status.travel_time:.3f} s, "
-          f"cost {status.path_cost:.3f}")
+          f"cost {status.path_cost:.3f} (the search's own path: {status.lattice_length:.3f} m, cost "
+          f"{status.lattice_cost:.3f}; optimised in {status.optimize_time:.3f} s)")
     path = next((p for p in reversed(plans) if p.poses), None)
     if path is not None:
         def pose(p):
@@ -144,9 +145,13 @@ def _report(status: PlannerStatus, plans, planner: PlannerNode, scenario, out: P
     record = planner.last_plan
     if record is None:
         return 1
-    states = record.result.states
+    result = record.result
+    print(f"  exact pieces: {' '.join(result.words)}; "
+          + (f"continuous curvature, |dkappa/ds| <= {result.max_curvature_rate:.2f} 1/m^2" if
+             result.continuous_curvature else f"curvature jumps ({result.curvature_note or 'as asked'})"))
+    states = result.path
     picks = np.unique(np.linspace(0, len(states) - 1, min(len(states), 8)).round().astype(int))
-    print("  waypoints (x, y, heading): " + ", ".join(
+    print("  along the path (x, y, heading): " + ", ".join(
         f"({states[i, 0]:.2f}, {states[i, 1]:.2f}, {states[i, 2]:.2f})" for i in picks))
     out.parent.mkdir(parents=True, exist_ok=True)
     from .plotting import plot_plan
