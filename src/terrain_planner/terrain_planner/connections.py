@@ -9,9 +9,9 @@ with the same rules:
   the lattice's ``sample_spacing`` apart, and no further than the finest raster
   cell), tested against obstacle polygons exactly and against rasters cell by
   cell, as :meth:`.world.World.blocked_polylines` tests an action.  A sample in
-  a cell of the level's clearance map has no obstacle within one action's
-  reach, which is longer than the gap to the next sample, so those pieces skip
-  the exact test.  Before that, the samples about one reach apart are looked up
+  a clear cell of the world's clearance map for one piece's length has no
+  obstacle within that length of it, so the piece from it skips the exact
+  test.  Before that, the samples about one reach apart are looked up
   as points: a connection through an obstacle is usually refused there, at a
   small fraction of the cost of the full test.
 * **Cost.**  Each piece between consecutive samples costs its arc length times
@@ -70,6 +70,9 @@ class ConnectionChecker:
         self.reach = float(reach)
         self.spacing = float(spacing)
         self.clear = world.clear_map(self.reach)
+        # Clear within one piece: optimised paths run close to obstacles, where the reach-wide map
+        # is marked but this one, with cells of at most ~0.1 m, still spares most pieces the exact test.
+        self.piece_clear = world.clear_map(self.spacing)
         terrain = world.terrain
         self._uniform = terrain.is_uniform
         self._default = terrain.default_cost
@@ -132,7 +135,7 @@ class ConnectionChecker:
         clear = self.clear.clear_at(coarse[:, 0], coarse[:, 1])
         if not clear.all() and world.blocked_points(coarse[~clear, 0], coarse[~clear, 1]).any():
             return math.inf
-        clear = self.clear.clear_at(xy[:, 0], xy[:, 1])
+        clear = self.piece_clear.clear_at(xy[:, 0], xy[:, 1])
         near = ~(clear[:-1] | clear[1:])  # a piece with either end in a clear cell is free
         if near.any():
             pieces = np.stack([xy[:-1][near], xy[1:][near]], axis=1)  # (m, 2, 2)
