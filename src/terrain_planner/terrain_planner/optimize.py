@@ -13,7 +13,7 @@ passes then replace pieces by exact steering connections (Dubins by default):
 2. **Refinement.**  Turn each intermediate pose, or shift it across or
    along the path, re-connecting its two neighbours, when that lowers the cost; one
    sweep per scale, the scale halving from a sixteenth of a turn and half an
-   action down to about 2 cm.
+   action down to about 5 cm.
 
 Every connection is checked and costed by the same
 :class:`.connections.ConnectionChecker` as the search's shots, and a change is
@@ -235,10 +235,10 @@ class PathOptimizer:
         if len(pieces) < 2:
             return pieces
         # One sweep per scale: turns from a sixteenth of a circle, shifts across and along the path from
-        # half an action, both halving down to about 2 cm (most moves are refused on their length alone).
+        # half an action, both halving down to about 5 cm (most moves are refused on their length alone).
         turn = math.pi / 8
         shift = max(self.checker.reach / 2, 0.04)
-        while shift > 0.02 and not self.out_of_time():
+        while shift > 0.05 and not self.out_of_time():
             for k in range(1, len(pieces)):
                 if self.out_of_time():
                     break

@@ -402,8 +402,8 @@ class Planner:
         if s.optimizes or s.smooths:
             started = time.perf_counter()
             checker = _checker(world, lattice)
-            chain = _checked(pieces, checker)
-            lattice_cost = sum(p.cost for p in chain)
+            # The search has checked and costed every piece already (by the same rule, rounded up).
+            chain = [Piece(p.path, None, float(c)) for p, c in zip(pieces, outcome.piece_costs)]
             final = chain
             if s.optimizes:
                 optimizer = PathOptimizer(checker, dubins_steering(rho), not s.goal_heading, budget.deadline, cancel)
@@ -463,15 +463,6 @@ def lattice_pieces(outcome, lattice: Lattice) -> list[Piece]:
     if outcome.shot is not None and outcome.shot.word:
         pieces.append(Piece(outcome.shot, None, 0.0))
     return pieces
-
-
-def _checked(pieces: list[Piece], checker: ConnectionChecker) -> list[Piece]:
-    """The pieces sampled and costed by the checker (the optimiser's starting chain)."""
-    out = []
-    for piece in pieces:
-        poses = checker.sample(piece.path)
-        out.append(Piece(piece.path, poses, checker.cost(poses, piece.path.length)))
-    return out
 
 
 def _checker(world: World, lattice: Lattice) -> ConnectionChecker:

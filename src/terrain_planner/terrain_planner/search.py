@@ -188,6 +188,9 @@ class SearchOutcome:
     shot : DubinsPath or None
         The analytic shot from the last state to the goal, when the path
         ends with one (its cost is in ``cost``).
+    piece_costs : numpy.ndarray
+        The terrain cost of each action, then of the shot if any
+        [normalised m]; they add up to ``cost``.
     """
 
     states: np.ndarray
@@ -198,6 +201,7 @@ class SearchOutcome:
     tree: np.ndarray = field(repr=False)
     search_time: float = 0.0
     shot: DubinsPath | None = None
+    piece_costs: np.ndarray | None = field(default=None, repr=False)
 
 
 def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic,
@@ -415,4 +419,7 @@ def _outcome(goal_id, table, lattice, explored, search_time, shot=None, total=No
     par = parents[1:]
     tree = np.column_stack([xs[par], ys[par], lattice.heading(ms[par]), acts[1:]]) if len(par) else np.zeros((0, 4))
     cost = int(costs[goal_id] if total is None else total) / COST_SCALE
-    return SearchOutcome(path, actions, cost, explored, len(xs), tree, search_time, shot)
+    steps = np.diff(costs[chain]) / COST_SCALE
+    if shot is not None:
+        steps = np.append(steps, (int(total) - int(costs[goal_id])) / COST_SCALE)
+    return SearchOutcome(path, actions, cost, explored, len(xs), tree, search_time, shot, steps)
