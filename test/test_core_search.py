@@ -294,17 +294,19 @@ def test_a_level_whose_grid_is_too_big_is_not_tried():
 
 
 def test_a_u_turn_too_tight_for_clothoids_keeps_the_dubins_path_and_says_so():
-    # A corridor 3 mm wider than the U-turn's diameter 2 rho: a Dubins semicircle fits, but a
-    # clothoid turn needs a few mm more room (its circle's centre lies beyond rho).
+    # The end of a dead-end corridor 3 mm larger, each way, than a Dubins U-turn: a semicircle of
+    # radius rho fits, a clothoid turn (whose circle's centre lies beyond rho, and which needs room
+    # ahead to wind up the steering) does not.
     rho = PlannerSettings().vehicle.min_turning_radius
-    world = world_with(bounds=(0, 0, 6, 2 * rho + 0.003))
+    world = world_with(bounds=(0, 0, 3 + rho + 0.003, 2 * rho + 0.003))
     start, goal = (3.0, 0.0015, 0.0), (0.5, 0.0015 + 2 * rho)
     s = PlannerSettings()
     r = Planner(s).plan(world, start, goal)
     assert_valid(r, world, start, goal, s)
     assert not r.continuous_curvature and "too tight a place for the clothoids" in r.curvature_note
-    # With room to spare, the same U-turn is continuous in curvature.
-    wide = world_with(bounds=(0, 0, 6, 2 * rho + 0.05))
-    ok = Planner(s).plan(wide, start, goal)
+    # With 20 cm more ahead and 5 cm more across, the same U-turn is continuous in curvature.
+    roomy = world_with(bounds=(0, 0, 3 + rho + 0.2, 2 * rho + 0.05))
+    start, goal = (3.0, 0.025, 0.0), (0.5, 0.025 + 2 * rho)
+    ok = Planner(s).plan(roomy, start, goal)
     assert ok.continuous_curvature and not ok.curvature_note
     assert ok.length > r.length   # clothoids cost a little length

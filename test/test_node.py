@@ -287,10 +287,11 @@ def test_a_path_too_tight_for_clothoids_says_so_in_its_status(harness):
     from terrain_planner_msgs.msg import PlannerStatus
 
     h = harness
-    # A corridor y in [1.0, 2.15) m and a car whose U-turn is 1.147 m wide: Dubins fits, clothoids do not.
+    # The dead end of a corridor y in [1.0, 2.15) m, closed at x = 5.6 m, for a car whose U-turn is
+    # 1.147 m wide and 0.5735 m deep: a Dubins semicircle fits, clothoids do not.
     wheelbase = 0.5735 * math.tan(math.pi / 6)
     h.start_planner(wheelbase=wheelbase)
-    h.send_map(map_msg(grid([(0.0, 0.0, 10.0, 1.0), (0.0, 2.15, 10.0, 4.0)])))
+    h.send_map(map_msg(grid([(0.0, 0.0, 10.0, 1.0), (0.0, 2.15, 10.0, 4.0), (5.6, 0.0, 10.0, 4.0)])))
     h.send_terrain(terrain_msg())
     status, path = _plan(h, (5.0, 1.0015, 0.0), (2.0, 1.0015 + 1.147))
     assert status.code == PlannerStatus.SUCCESS

@@ -146,31 +146,53 @@ class PathOptimizer:
     def rebuild(self, pieces: list[Piece], slack: float = 0.03) -> tuple[list[Piece] | None, str]:
         """The same route made of this optimiser's connections (another steering function).
 
-        From the first pose, connect to the farthest later pose of the chain that a free connection
-        reaches for at most ``1 + slack`` times the cost of the pieces it replaces, and go on from
-        there; to the next pose, any free connection will do.  The chain's end (with its heading,
-        unless free) is kept.
+        The targets are poses along the chain about half an action apart (its pieces' ends among
+        them).  From the first pose, connect to the farthest target that a free connection reaches
+        for at most ``1 + slack`` times the cost of the chain in between (farthest first, halving
+        the gap, then every gap up to 8), and go on from there; when none does, to the farthest
+        target any free connection reaches.  The chain's end (with its heading, unless free) is kept.
 
         Returns
         -------
         tuple
             (the new chain, "") or (None, why not: the pose no connection could leave).
         """
-        out, i, n = [], 0, len(pieces)
-        costs = np.cumsum([0.0] + [p.cost for p in pieces])
+        poses, cumulative = [tuple(pieces[0].path.start)], [0.0]
+        for piece in pieces:
+            samples = piece.path.sample(max(self.checker.reach / 2, 0.05))
+            samples = samples[0] if isinstance(samples, tuple) else samples
+            steps = len(samples) - 1
+            for k in range(1, steps + 1):
+                poses.append(tuple(float(v) for v in samples[k]))
+                cumulative.append(cumulative[-1] + piece.cost / steps)
+        out, starts, i, n = [], [], 0, len(poses) - 1
+        # A target no connection can leave (say, where the path turns at full lock against a wall,
+        # which a clothoid leaving at zero curvature cannot follow) is struck off, and the pose
+        # before it tries another.
+        dead, backtracks = set(), 0
         while i < n:
-            start = pieces[i].path.start
-            for j in (i + gap for gap in _gaps(n - i, 1)):
-                limit = (costs[j] - costs[i]) * (1 + slack) if j > i + 1 else math.inf
-                piece = self._first_free(self._connect(start, pieces[j - 1].path.end, j == n), limit)
+            # Within the cost slack first; failing that, any free connection (farthest first).
+            tries = [(j, (cumulative[j] - cumulative[i]) * (1 + slack)) for j in (i + g for g in _gaps(n - i, 1))]
+            tries += [(j, math.inf) for j, limit in tries if limit < math.inf]
+            for j, limit in tries:
+                if j in dead:
+                    continue
+                piece = self._first_free(self._connect(poses[i], poses[j], j == n), limit)
                 if piece is not None:
                     out.append(piece)
+                    starts.append(i)
                     i = j
                     break
             else:
-                x, y, theta = start
-                return None, (f"no collision-free connection leaves the pose ({x:.3f}, {y:.3f}, {theta:.3f}) "
-                              "of the path for any later one (too tight a place for the clothoids)")
+                if not out or backtracks >= 20:
+                    x, y, theta = poses[i]
+                    return None, (f"no collision-free connection leaves the pose ({x:.3f}, {y:.3f}, "
+                                  f"{theta:.3f}) of the path for any later one (too tight a place for the "
+                                  "clothoids)")
+                dead.add(i)
+                backtracks += 1
+                out.pop()
+                i = starts.pop()
             if self.out_of_time():
                 return None, "the time budget ended while the path was being rebuilt"
         return out, ""
