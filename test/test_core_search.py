@@ -310,3 +310,14 @@ def test_a_u_turn_too_tight_for_clothoids_keeps_the_dubins_path_and_says_so():
     ok = Planner(s).plan(roomy, start, goal)
     assert ok.continuous_curvature and not ok.curvature_note
     assert ok.length > r.length   # clothoids cost a little length
+
+
+def test_a_start_inside_the_goal_square_drives_to_the_goal_point():
+    # Found by the node's cancel test: the lattice path is empty there, and the optimiser and the
+    # clothoid rebuild once raised on an empty chain.
+    world = world_with()
+    start, goal = (9.8, 5.0, math.pi / 2), (10.0, 5.2)
+    r = plan(world, start=start, goal=goal)
+    assert r.shot and r.path[-1, :2] == pytest.approx(goal, abs=1e-9) and r.length > 0
+    lattice = plan(world, start=start, goal=goal, **PAPER)
+    assert lattice.length == 0.0 and len(lattice.states) == 1

@@ -149,14 +149,17 @@ class PathOptimizer:
         The targets are poses along the chain about half an action apart (its pieces' ends among
         them).  From the first pose, connect to the farthest target that a free connection reaches
         for at most ``1 + slack`` times the cost of the chain in between (farthest first, halving
-        the gap, then every gap up to 8), and go on from there; when none does, to the farthest
-        target any free connection reaches.  The chain's end (with its heading, unless free) is kept.
+        the gap, then every gap up to 8), and go on from there; when none does, for at most 1.25
+        times; to the next target, any free connection will do.  The chain's end (with its heading,
+        unless free) is kept.
 
         Returns
         -------
         tuple
             (the new chain, "") or (None, why not: the pose no connection could leave).
         """
+        if not pieces:  # the start was in the goal region already: nothing to rebuild
+            return [], ""
         poses, cumulative = [tuple(pieces[0].path.start)], [0.0]
         for piece in pieces:
             samples = piece.path.sample(max(self.checker.reach / 2, 0.05))
@@ -171,9 +174,11 @@ class PathOptimizer:
         # before it tries another.
         dead, backtracks = set(), 0
         while i < n:
-            # Within the cost slack first; failing that, any free connection (farthest first).
-            tries = [(j, (cumulative[j] - cumulative[i]) * (1 + slack)) for j in (i + g for g in _gaps(n - i, 1))]
-            tries += [(j, math.inf) for j, limit in tries if limit < math.inf]
+            # Within the cost slack first; failing that, within a quarter more (a clothoid U-turn
+            # is 4 % longer than a semicircle), farthest first; to the next target, at any cost.
+            gaps = [i + g for g in _gaps(n - i, 1)]
+            tries = [(j, (cumulative[j] - cumulative[i]) * (1 + slack) if j > i + 1 else math.inf) for j in gaps]
+            tries += [(j, (cumulative[j] - cumulative[i]) * 1.25) for j in gaps if j > i + 1]
             for j, limit in tries:
                 if j in dead:
                     continue

@@ -316,7 +316,8 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
                     candidate = (total, sid, path)
             # Ending here, in the region, would save at least the distance to the goal point: a
             # candidate costlier than that loses to the lattice's own path.
-            if candidate is None or candidate[0] > costs[sid] + math.hypot(x - gx, y - gy) * COST_SCALE:
+            # (A straight shot costs exactly that distance: two units absorb its rounding up.)
+            if candidate is None or candidate[0] > costs[sid] + math.hypot(x - gx, y - gy) * COST_SCALE + 2:
                 return _outcome(sid, table, lattice, explored, time.perf_counter() - started)
             return _outcome(candidate[1], table, lattice, explored, time.perf_counter() - started,
                             candidate[2], candidate[0])
