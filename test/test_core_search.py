@@ -319,5 +319,5 @@ def test_a_start_inside_the_goal_square_drives_to_the_goal_point():
     start, goal = (9.8, 5.0, math.pi / 2), (10.0, 5.2)
     r = plan(world, start=start, goal=goal)
     assert r.shot and r.path[-1, :2] == pytest.approx(goal, abs=1e-9) and r.length > 0
-    lattice = plan(world, start=start, goal=goal, **PAPER)
+    lattice = Planner(PlannerSettings(**PAPER)).plan(world, start, goal)   # one state: nothing to validate
     assert lattice.length == 0.0 and len(lattice.states) == 1
