@@ -24,9 +24,10 @@ goal point, or to the goal pose when its heading is required), checks it as it
 checks actions and costs it with the same terrain integral; the state's cost
 plus the shot's is a goal candidate, and the cheapest candidate is kept.  A
 free shot is not taken at once: the lattice search goes on to its own goal
-region (where it shoots once more, to end at the goal point), and the cheaper
-of that and the best candidate wins, so a lattice route round mud still beats
-a straight shot through it.  (The paper's wavefront can overestimate, so a
+region, where it shoots once more, and the cheapest candidate, that last one
+included, wins, so a lattice route round mud still beats a straight shot
+through it.  When that last shot is blocked, the lattice's path ends in the
+region unless a candidate costs no more than it plus the distance left.  (The paper's wavefront can overestimate, so a
 candidate entered in the open list with f = g + cost could be popped before a
 cheaper route's states: letting the lattice finish avoids that.)  The search
 stops early only when a candidate is within ``Shots.tolerance`` of the lower
@@ -311,13 +312,14 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
             # In the goal region: one last shot to the goal point itself, then the best candidate.
             path, shot_cost = shots.shoot(x, y, float(lattice.heading(m)))
             if shot_cost < math.inf:
+                # The lattice's own path completed to the goal point: a candidate like the others,
+                # all of which end there, so the cheapest wins.
                 total = costs[sid] + math.ceil(shot_cost * COST_SCALE)
                 if candidate is None or total < candidate[0]:
                     candidate = (total, sid, path)
-            # Ending here, in the region, would save at least the distance to the goal point: a
-            # candidate costlier than that loses to the lattice's own path.
-            # (A straight shot costs exactly that distance: two units absorb its rounding up.)
-            if candidate is None or candidate[0] > costs[sid] + math.hypot(x - gx, y - gy) * COST_SCALE + 2:
+            elif candidate is None or candidate[0] > costs[sid] + math.hypot(x - gx, y - gy) * COST_SCALE:
+                # No shot from here: ending in the region saves at least the distance to the goal
+                # point, so a candidate dearer than that loses to the lattice's own path.
                 return _outcome(sid, table, lattice, explored, time.perf_counter() - started)
             return _outcome(candidate[1], table, lattice, explored, time.perf_counter() - started,
                             candidate[2], candidate[0])
