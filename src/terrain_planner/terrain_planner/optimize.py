@@ -146,12 +146,11 @@ class PathOptimizer:
     def rebuild(self, pieces: list[Piece], slack: float = 0.03) -> tuple[list[Piece] | None, str]:
         """The same route made of this optimiser's connections (another steering function).
 
-        The targets are poses along the chain about half an action apart (its pieces' ends among
-        them).  From the first pose, connect to the farthest target that a free connection reaches
+        The targets are the pieces' ends or, when no rebuild through them exists, poses along the
+        chain about half an action apart.  From the first pose, connect to the farthest target that a free connection reaches
         for at most ``1 + slack`` times the cost of the chain in between (farthest first, halving
         the gap, then every gap up to 8), and go on from there; when none does, for at most 1.25
-        times; to the next target, any free connection will do.  The chain's end (with its heading,
-        unless free) is kept.
+        times.  The chain's end (with its heading, unless free) is kept.
 
         Returns
         -------
@@ -160,14 +159,31 @@ class PathOptimizer:
         """
         if not pieces:  # the start was in the goal region already: nothing to rebuild
             return [], ""
+        # The pieces' ends first (few targets, quick); poses every half action if that fails.
+        out, why = self._rebuild_through(*self._targets(pieces, None), slack)
+        if out is None:
+            out, why = self._rebuild_through(*self._targets(pieces, max(self.checker.reach / 2, 0.05)), slack)
+        return out, why
+
+    @staticmethod
+    def _targets(pieces: list[Piece], spacing: float | None) -> tuple[list, list]:
+        """Poses along the chain (its pieces' ends, or about ``spacing`` [m] apart) and the chain's
+        cost up to each [normalised m]."""
         poses, cumulative = [tuple(pieces[0].path.start)], [0.0]
         for piece in pieces:
-            samples = piece.path.sample(max(self.checker.reach / 2, 0.05))
+            if spacing is None:
+                poses.append(tuple(piece.path.end))
+                cumulative.append(cumulative[-1] + piece.cost)
+                continue
+            samples = piece.path.sample(spacing)
             samples = samples[0] if isinstance(samples, tuple) else samples
             steps = len(samples) - 1
             for k in range(1, steps + 1):
                 poses.append(tuple(float(v) for v in samples[k]))
                 cumulative.append(cumulative[-1] + piece.cost / steps)
+        return poses, cumulative
+
+    def _rebuild_through(self, poses: list, cumulative: list, slack: float) -> tuple[list[Piece] | None, str]:
         out, starts, i, n = [], [], 0, len(poses) - 1
         # A target no connection can leave (say, where the path turns at full lock against a wall,
         # which a clothoid leaving at zero curvature cannot follow) is struck off, and the pose
@@ -175,10 +191,10 @@ class PathOptimizer:
         dead, backtracks = set(), 0
         while i < n:
             # Within the cost slack first; failing that, within a quarter more (a clothoid U-turn
-            # is 4 % longer than a semicircle), farthest first; to the next target, at any cost.
+            # is 4 % longer than a semicircle), farthest first.
             gaps = [i + g for g in _gaps(n - i, 1)]
-            tries = [(j, (cumulative[j] - cumulative[i]) * (1 + slack) if j > i + 1 else math.inf) for j in gaps]
-            tries += [(j, (cumulative[j] - cumulative[i]) * 1.25) for j in gaps if j > i + 1]
+            tries = [(j, (cumulative[j] - cumulative[i]) * (1 + slack)) for j in gaps]
+            tries += [(j, (cumulative[j] - cumulative[i]) * 1.25) for j in gaps]
             for j, limit in tries:
                 if j in dead:
                     continue
