@@ -143,14 +143,15 @@ class PathOptimizer:
                 break
         return pieces
 
-    def rebuild(self, pieces: list[Piece], slack: float = 0.03) -> tuple[list[Piece] | None, str]:
+    def rebuild(self, pieces: list[Piece], slack: float = 0.03,
+                allowance: float = 0.0) -> tuple[list[Piece] | None, str]:
         """The same route made of this optimiser's connections (another steering function).
 
         The targets are the pieces' ends or, when no rebuild through them exists, poses along the
         chain about half an action apart.  From the first pose, connect to the farthest target that a free connection reaches
         for at most ``1 + slack`` times the cost of the chain in between (farthest first, halving
-        the gap, then every gap up to 8), and go on from there; when none does, for at most 1.25
-        times.  The chain's end (with its heading, unless free) is kept.
+        the gap, then every gap up to 8), and go on from there; when none does, for at most that
+        plus ``allowance`` [normalised m].  The chain's end (with its heading, unless free) is kept.
 
         Returns
         -------
@@ -160,9 +161,10 @@ class PathOptimizer:
         if not pieces:  # the start was in the goal region already: nothing to rebuild
             return [], ""
         # The pieces' ends first (few targets, quick); poses every half action if that fails.
-        out, why = self._rebuild_through(*self._targets(pieces, None), slack)
+        out, why = self._rebuild_through(*self._targets(pieces, None), slack, allowance)
         if out is None:
-            out, why = self._rebuild_through(*self._targets(pieces, max(self.checker.reach / 2, 0.05)), slack)
+            out, why = self._rebuild_through(*self._targets(pieces, max(self.checker.reach / 2, 0.05)), slack,
+                                             allowance)
         return out, why
 
     @staticmethod
@@ -183,18 +185,20 @@ class PathOptimizer:
                 cumulative.append(cumulative[-1] + piece.cost / steps)
         return poses, cumulative
 
-    def _rebuild_through(self, poses: list, cumulative: list, slack: float) -> tuple[list[Piece] | None, str]:
+    def _rebuild_through(self, poses: list, cumulative: list, slack: float,
+                         allowance: float) -> tuple[list[Piece] | None, str]:
         out, starts, i, n = [], [], 0, len(poses) - 1
         # A target no connection can leave (say, where the path turns at full lock against a wall,
         # which a clothoid leaving at zero curvature cannot follow) is struck off, and the pose
         # before it tries another.
         dead, backtracks = set(), 0
         while i < n:
-            # Within the cost slack first; failing that, within a quarter more (a clothoid U-turn
-            # is 4 % longer than a semicircle), farthest first.
+            # Within the cost slack first; failing that, within the slack plus ``allowance`` (what
+            # clothoids may add to a turn, however short the run they replace), farthest first.
             gaps = [i + g for g in _gaps(n - i, 1)]
             tries = [(j, (cumulative[j] - cumulative[i]) * (1 + slack)) for j in gaps]
-            tries += [(j, (cumulative[j] - cumulative[i]) * 1.25) for j in gaps]
+            if allowance > 0:
+                tries += [(j, (cumulative[j] - cumulative[i]) * (1 + slack) + allowance) for j in gaps]
             for j, limit in tries:
                 if j in dead:
                     continue

@@ -410,7 +410,10 @@ class Planner:
                 final = optimizer.run(chain)
             if s.smooths:
                 smoother = PathOptimizer(checker, cc_steering(s.vehicle), not s.goal_heading, budget.deadline, cancel)
-                smooth, cc_note = smoother.rebuild(final)
+                # A clothoid turn runs kappa_max / sigma_max [m] on each clothoid: two turns' worth
+                # is what a connection may add beyond the 3 % slack.
+                clothoid = 1.0 / (rho * s.vehicle.curvature_rate)
+                smooth, cc_note = smoother.rebuild(final, allowance=4 * clothoid)
                 if smooth is not None:
                     final, continuous = smooth, True
             cost = sum(p.cost for p in final)
