@@ -71,8 +71,9 @@ class ConnectionChecker:
         self.spacing = float(spacing)
         self.clear = world.clear_map(self.reach)
         # Clear within one piece: optimised paths run close to obstacles, where the reach-wide map
-        # is marked but this one, with cells of at most ~0.1 m, still spares most pieces the exact test.
-        self.piece_clear = world.clear_map(self.spacing)
+        # is marked but this one, with cells of one piece (at most ~0.1 m), still spares most pieces
+        # the exact test.
+        self.piece_clear = world.clear_map(self.spacing, cells_per_reach=1)
         terrain = world.terrain
         self._uniform = terrain.is_uniform
         self._default = terrain.default_cost

@@ -162,15 +162,16 @@ class CoarseMask:
             self.marked[-1, :] = True
 
     @classmethod
-    def for_reach(cls, bounds, reach: float, max_cells: int = 1_000_000) -> "CoarseMask":
-        """A mask with cells an eighth of ``reach`` [m], and no more than about ``max_cells``.
+    def for_reach(cls, bounds, reach: float, max_cells: int = 1_000_000, divisions: int = 8) -> "CoarseMask":
+        """A mask with cells ``reach / divisions`` [m] (an eighth by default), and no more than
+        about ``max_cells``.
 
-        Every mask made for the same bounds and reach has the same cells, so
-        the search finds a state's cell once for all of them.
+        Every mask made for the same bounds, reach and divisions has the same
+        cells, so the search finds a state's cell once for all of them.
         """
         xmin, ymin, xmax, ymax = bounds
         area = max((xmax - xmin) * (ymax - ymin), 0.0)
-        return cls(bounds, max(reach / 8, math.sqrt(area / max_cells)))
+        return cls(bounds, max(reach / divisions, math.sqrt(area / max_cells)))
 
     def _span(self, lo: np.ndarray, hi: np.ndarray, axis: int) -> tuple[np.ndarray, np.ndarray]:
         """Coarse index range [first, last] covering closed intervals [lo, hi] [m]."""

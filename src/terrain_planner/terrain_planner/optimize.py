@@ -106,8 +106,9 @@ class PathOptimizer:
         self.kept = 0
 
     def piece(self, path) -> Piece | None:
-        """A checked piece for a steering path, or None when it collides (or the path is None)."""
-        if path is None or self.checker.surely_blocked(path):
+        """A checked piece for a steering path, or None when it collides (or the path is None, or the
+        deadline has passed: nothing is checked after it)."""
+        if path is None or self.out_of_time() or self.checker.surely_blocked(path):
             return None
         poses = self.checker.sample(path)
         cost = self.checker.cost(poses, path.length)
@@ -160,6 +161,8 @@ class PathOptimizer:
         """
         if not pieces:  # the start was in the goal region already: nothing to rebuild
             return [], ""
+        if self.out_of_time():
+            return None, "the time budget ended before the path could be made continuous in curvature"
         # The pieces' ends first (few targets, quick); poses every half action if that fails.
         out, why = self._rebuild_through(*self._targets(pieces, None), slack, allowance)
         if out is None:
@@ -209,6 +212,8 @@ class PathOptimizer:
                     i = j
                     break
             else:
+                if self.out_of_time():
+                    return None, "the time budget ended while the path was being rebuilt"
                 if not out or backtracks >= 20:
                     x, y, theta = poses[i]
                     return None, (f"no collision-free connection leaves the pose ({x:.3f}, {y:.3f}, "

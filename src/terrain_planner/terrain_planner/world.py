@@ -129,23 +129,26 @@ class World:
             # Beyond the grid's edge is unknown space.
             self._occupied = Raster(blocked, g, outside=not allow_unknown)
         self._rasters = [r for r in (self._occupied, self.terrain.impassable) if r is not None]
-        self._clear_maps: dict[float, ClearMap] = {}
+        self._clear_maps: dict[tuple, ClearMap] = {}
 
     @property
     def finest_resolution(self) -> float:
         """Smallest cell size of any raster layer [m], or inf without rasters."""
         return min((r.geometry.resolution for r in self._rasters), default=math.inf)
 
-    def clear_map(self, reach: float) -> ClearMap:
+    def clear_map(self, reach: float, cells_per_reach: int = 8) -> ClearMap:
         """Where no obstacle and no edge of the world lies within ``reach`` [m].
 
         The search skips the swept-arc collision check of states in a clear
         cell: every action from there ends within ``reach`` (its length).
-        Built once per reach and kept.
+        Cells are ``reach / cells_per_reach`` (at most about a million of
+        them); the connection checker asks for one cell per reach of a 5 cm
+        piece, which builds in a millisecond.  Built once per (reach, cells)
+        and kept.
         """
-        key = round(float(reach), 9)
+        key = (round(float(reach), 9), int(cells_per_reach))
         if key not in self._clear_maps:
-            mask = CoarseMask.for_reach(self.bounds, reach)
+            mask = CoarseMask.for_reach(self.bounds, reach, divisions=cells_per_reach)
             for raster in self._rasters:
                 mask.mark_raster(raster.values, raster.geometry, raster.outside)
             mask.mark_geometry(self._union)
