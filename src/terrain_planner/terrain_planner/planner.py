@@ -358,7 +358,7 @@ class Planner:
                 shots = None
                 if s.uses_shots:
                     target = (goal[0], goal[1], goal[2]) if region.heading is not None else (goal[0], goal[1])
-                    shots = Shots(target, s.vehicle.min_turning_radius, _checker(world, lattice))
+                    shots = Shots(target, s.vehicle.min_turning_radius, _checker(world, lattice, s.path_spacing))
                 outcome = astar(world, lattice, region, heuristic, start, budget, s.cost_model, shots)
             except PlannerError as exc:
                 _close_level(stats, before, budget)
@@ -394,14 +394,16 @@ class Planner:
         states[:, 2] = wrap_angle(states[:, 2])
         n_steps = len(outcome.actions)
         pieces = lattice_pieces(outcome, lattice)
-        lattice_path, _ = _sample_chain([p.path for p in pieces], s.path_spacing, states[:1])
+        # Sampled where the search checked its actions (_checker's spacing), in paper mode too.
+        published_spacing = _checker_spacing(lattice, s.path_spacing)
+        lattice_path, _ = _sample_chain([p.path for p in pieces], published_spacing, states[:1])
         lattice_length = sum(p.path.length for p in pieces)
         final, cost, optimize_time, lattice_cost = pieces, outcome.cost, 0.0, outcome.cost
         ends_with_shot = outcome.shot is not None
         continuous, cc_note = False, ""
         if s.optimizes or s.smooths:
             started = time.perf_counter()
-            checker = _checker(world, lattice)
+            checker = _checker(world, lattice, s.path_spacing)
             # The search has checked and costed every piece already (by the same rule, rounded up).
             chain = [Piece(p.path, None, float(c)) for p, c in zip(pieces, outcome.piece_costs)]
             final = chain
@@ -421,9 +423,9 @@ class Planner:
             if cancel is not None and cancel.is_set():  # a cancel that came while optimising still cancels
                 budget.check()
         if final is pieces:
-            path, curvature = lattice_path, _sample_chain([p.path for p in pieces], s.path_spacing, states[:1])[1]
-        else:
-            path, curvature = _sample_chain([p.path for p in final], s.path_spacing, states[:1])
+            path, curvature = lattice_path, _sample_chain([p.path for p in pieces], published_spacing, states[:1])[1]
+        else:  # at the checker's spacing: the polyline published is the polyline checked
+            path, curvature = _sample_chain([p.path for p in final], published_spacing, states[:1])
         length = sum(p.path.length for p in final)
         return PlanResult(
             states=states, actions=outcome.actions,
@@ -468,11 +470,20 @@ def lattice_pieces(outcome, lattice: Lattice) -> list[Piece]:
     return pieces
 
 
-def _checker(world: World, lattice: Lattice) -> ConnectionChecker:
-    """The connection checker of a level: its action length and its samples' spacing, as the search's."""
+def _checker(world: World, lattice: Lattice, path_spacing: float) -> ConnectionChecker:
+    """The connection checker of a level: its action length and its samples' spacing, as the search's.
+
+    The published path is sampled at the same spacing, so its polyline is the one that was checked
+    (between samples an arc bulges up to (ds^2 / 8) / rho past its chord, 0.4 mm here: a polyline
+    sampled elsewhere could touch what the checked one missed).
+    """
+    return ConnectionChecker(world, lattice.step, _checker_spacing(lattice, path_spacing))
+
+
+def _checker_spacing(lattice: Lattice, path_spacing: float) -> float:
+    """The search's sample spacing on its actions [m] (or ``path_spacing`` if finer)."""
     # Slightly above step / n, so a single action sampled at it gets exactly the search's n pieces.
-    spacing = lattice.step / lattice.samples_per_action * (1 + 1e-9)
-    return ConnectionChecker(world, lattice.step, spacing)
+    return min(lattice.step / lattice.samples_per_action * (1 + 1e-9), path_spacing)
 
 
 def _sample_chain(paths, spacing: float, first: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
