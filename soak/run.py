@@ -13,8 +13,10 @@ plans
     budget, in the planning thread's CPU time (``time.thread_time``: it grows
     only with work done, so an unchecked loop past the deadline shows and time
     spent descheduled on a busy machine does not; the wall-clock overrun is
-    reported beside it); resident memory may grow by less than 10 % after the
-    first 100.
+    reported beside it); resident memory may grow by less than 10 % over the
+    second half of the plans (a leak grows on; the heap's warm-up plateau,
+    reached by plan 300 to 1,000, does not), and its growth after plan 100 is
+    reported.
     This part runs in a child process with ``PYTHONMALLOC=malloc`` and RSS is
     sampled after glibc's ``malloc_trim``: Python's small-object allocator
     keeps a 256 kB arena while any object in it lives, so with it RSS creeps up
@@ -235,15 +237,24 @@ def run_plans(n: int, seed: int, log) -> dict:
     after_100 = next(kb for k, kb in rss if k == min(100, n))
     end = rss[-1][1]
     growth = (end - after_100) / after_100
+    # A leak grows without end; the allocator's heap settles to a plateau (with clothoid paths, by
+    # plan 300 to 1,000: 65 -> 72-76 MB, while tracemalloc's live Python memory stays under 1 MB).
+    # So the second half is judged: from plan n/2 to the end, where a leak of 14 kB a plan still
+    # shows as 10 %; the growth after plan 100 is reported beside it.
+    half = min((k for k, _ in rss if k >= n // 2), default=rss[-1][0])
+    at_half = next(kb for k, kb in rss if k == half)
+    second_half = (end - at_half) / at_half
     checks = {"no invalid path or unexpected exception": not any(f["what"] != "time budget overrun"
                                                                  for f in failures),
               f"overrun <= {OVERRUN_LIMIT * 1000:.0f} ms (planning thread CPU time)":
                   worst_cpu["overrun_s"] <= OVERRUN_LIMIT,
-              f"RSS growth after plan 100 < {RSS_GROWTH_LIMIT:.0%}": growth < RSS_GROWTH_LIMIT}
+              f"RSS growth over the second half (plan {half} to {n}) < {RSS_GROWTH_LIMIT:.0%}":
+                  second_half < RSS_GROWTH_LIMIT}
     return {"cases": n, "seed": seed, "outcomes": outcomes, "failures": failures, "failures_count": len(failures),
             "worst_overrun": worst, "worst_overrun_cpu": worst_cpu,
             "wall_overruns_over_limit": wall_over_limit, "rss_start_kb": rss[0][1],
             "rss_after_100_kb": after_100, "rss_end_kb": end, "rss_growth_after_100": growth,
+            "rss_half_plan": half, "rss_half_kb": at_half, "rss_growth_second_half": second_half,
             "rss_samples_kb": rss, "rss_untrimmed_samples_kb": rss_raw,
             "rss_untrimmed_growth_after_100": (rss_raw[-1][1] - next(kb for k, kb in rss_raw if k == min(100, n)))
             / next(kb for k, kb in rss_raw if k == min(100, n)),
@@ -580,7 +591,9 @@ def print_summary(summary: dict, out: Path) -> None:
               f"{OVERRUN_LIMIT * 1000:.0f} ms wall")
         print(f"  RSS after plan 100: {p['rss_after_100_kb'] / 1024:.1f} MB, at the end: "
               f"{p['rss_end_kb'] / 1024:.1f} MB ({p['rss_growth_after_100']:+.1%}; before malloc_trim "
-              f"{p['rss_untrimmed_growth_after_100']:+.1%}); at the start {p['rss_start_kb'] / 1024:.1f} MB")
+              f"{p['rss_untrimmed_growth_after_100']:+.1%}); at the start {p['rss_start_kb'] / 1024:.1f} MB; "
+              f"from plan {p['rss_half_plan']} ({p['rss_half_kb'] / 1024:.1f} MB) to the end "
+              f"{p['rss_growth_second_half']:+.1%} (judged)")
         for f in p["failures"][:10]:
             print(f"  FAIL case {f['case']}: {f['what']}: {f['detail'][:300]}")
     if "spam" in summary:
