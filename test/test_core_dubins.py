@@ -614,3 +614,12 @@ def test_bad_spacing_raises(spacing):
 def test_bad_paths_raise(word, lengths):
     with pytest.raises(InvalidInput):
         DubinsPath((0.0, 0.0, 0.0), word, lengths, 1.0)
+
+
+def test_a_goal_within_the_tolerances_of_the_start_is_the_empty_path():
+    # Found by hypothesis: 2e-13 m to the side and 1e-12 rad off once gave a full loop (1.37 m).
+    path = shortest_path((0.0, 0.0, 0.0), (0.0, 2.1875e-13, 1e-12), 0.21875)
+    assert path.word == "" and path.length == 0.0
+    assert shortest_path((1.0, 2.0, 0.5), (1.0, 2.0, 0.5 + 2 * math.pi), 1.0).length == 0.0
+    # Beyond them, a real turn on the spot still needs its loop.
+    assert shortest_path((0.0, 0.0, 0.0), (0.0, 0.0, 1e-3), 1.0).length > 6.0

@@ -436,8 +436,14 @@ def _relative(start, goal, rho):
 
 def _best_word(start, goal, rho):
     """(word, lengths [rho], total [rho]) of the shortest word; first wins ties."""
+    gx, gy, gt = _relative(start, goal, rho)
+    turn = gt % _TWO_PI
+    if abs(gx) <= _LEN_EPS and abs(gy) <= _LEN_EPS and min(turn, _TWO_PI - turn) <= _ANG_EPS:
+        # The goal is the start, within the snapping tolerances: the empty path, not a loop that
+        # float noise in the heading would ask for.
+        return "LSL", (0.0, 0.0, 0.0), 0.0
     best_word, best, best_len = "", None, math.inf
-    for word, seg in zip(WORDS, _solve_words(*_relative(start, goal, rho))):
+    for word, seg in zip(WORDS, _solve_words(gx, gy, gt)):
         if seg is not None:
             total = seg[0] + seg[1] + seg[2]
             if total < best_len:

@@ -703,6 +703,11 @@ def run_node(make_node, refusal: str, refused_code: int) -> int:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:
+        # A SIGINT between making the node and spinning shuts the context down before spin can make
+        # its executor (RCLError: context not valid): that is a clean stop, anything else is not.
+        if rclpy.ok(context=node.context):
+            raise
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
