@@ -27,6 +27,7 @@ import math
 
 import numpy as np
 
+from .dubins import STEERING, _advance as advance
 from .grids import cell_indices
 from .world import World
 
@@ -167,8 +168,8 @@ class ConnectionChecker:
 def _points_along(connection, step: float):
     """Positions (x [m], y [m]) along a connection at most ``step`` apart (arc length), ends included.
 
-    Dubins paths (``word``, ``lengths``, ``rho``) are walked in closed form with :mod:`math`;
-    anything else is sampled by its own ``sample``.
+    Dubins paths (``word``, ``lengths``, ``rho``) are walked in closed form with the Dubins module's
+    own segment step; anything else is sampled by its own ``sample``.
     """
     if not hasattr(connection, "rho"):
         out = connection.sample(step)
@@ -176,22 +177,12 @@ def _points_along(connection, step: float):
     x, y, theta = connection.start
     rho = connection.rho
     points = [(x, y)]
-    cos, sin = math.cos, math.sin
     for letter, length in zip(connection.word, connection.lengths):
         if length <= 0.0:
             continue
         n = max(1, math.ceil(length / step))
-        steer = 1 if letter == "L" else -1 if letter == "R" else 0
+        steer = STEERING[letter]
         for k in range(1, n + 1):
-            s = length * k / n
-            if steer == 0:
-                points.append((x + s * cos(theta), y + s * sin(theta)))
-            else:
-                end = theta + steer * s / rho
-                points.append((x + steer * rho * (sin(end) - sin(theta)), y - steer * rho * (cos(end) - cos(theta))))
-        if steer == 0:
-            x, y = x + length * cos(theta), y + length * sin(theta)
-        else:
-            end = theta + steer * length / rho
-            x, y, theta = x + steer * rho * (sin(end) - sin(theta)), y - steer * rho * (cos(end) - cos(theta)), end
+            points.append(advance(x, y, theta, steer, length * k / n, rho)[:2])
+        x, y, theta = advance(x, y, theta, steer, length, rho)
     return points
