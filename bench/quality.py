@@ -200,7 +200,6 @@ def curvature_rows(runs: int = 3) -> tuple[list, list, list]:
         cc, t_cc = _plan(settings, world, start, goal, runs)
         sigma = settings.vehicle.curvature_rate
         kappa, ds = estimated_curvature(cc.path)
-        tolerance = 0.05 / settings.vehicle.min_turning_radius   # the validator's, for the estimate
         jump = float(np.abs(np.diff(kappa)).max(initial=0.0))
         excess = float((np.abs(np.diff(kappa)) - sigma * ds).max(initial=0.0))
         rows.append({"case": name, "dubins_length_m": dubins.length, "cc_length_m": cc.length,

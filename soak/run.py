@@ -70,7 +70,7 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from terrain_planner.errors import PlannerError, PlanningTimeout
+from terrain_planner.errors import PlannerError
 from terrain_planner.grids import GridGeometry
 from terrain_planner.planner import Planner, PlannerSettings
 from terrain_planner.terrain import CostGrid, TerrainModel, TerrainRegion
