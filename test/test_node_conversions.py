@@ -11,7 +11,8 @@ def test_every_core_error_maps_to_its_status_code():
     from terrain_planner.ros.conversions import NoMap, status_code, status_from_error
     from terrain_planner_msgs.msg import PlannerStatus
 
-    classes = [c for c in vars(errors).values() if isinstance(c, type) and issubclass(c, errors.PlannerError)]
+    classes = [c for c in vars(errors).values() if isinstance(c, type) and issubclass(c, errors.PlannerError)
+               and c is not errors.UnexpectedError]
     assert len(classes) >= 9
     for cls in classes + [NoMap]:
         assert hasattr(PlannerStatus, cls.status), cls
@@ -22,6 +23,9 @@ def test_every_core_error_maps_to_its_status_code():
     # Anything else (a bug while reading input) is INVALID_INPUT and says what it was.
     status = status_from_error(KeyError("x"), "dubins", "map", None)
     assert status.code == PlannerStatus.INVALID_INPUT and status.message.startswith("unexpected KeyError")
+    # An empty one still gives a reason (a MemoryError has no message).
+    status = status_from_error(errors.UnexpectedError("building the world", MemoryError()), "dubins", "map", None)
+    assert status.message == "unexpected MemoryError while building the world: out of memory"
 
 
 def test_occupancy_round_trip_and_layout():

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import (GoalInCollision, GoalOutsideMap, GridTooLarge, InvalidInput, NoPathFound, PlannerError,
-                     StartInCollision, StartOutsideMap)
+                     StartInCollision, StartOutsideMap, fmt_tuple)
 from .heuristics import HEURISTICS, CellGrid, GoalRegion, Heuristic, build_heuristic
 from .connections import ConnectionChecker
 from .cc_paths import cc_paths, cc_shortest_path_to_point
@@ -365,7 +365,7 @@ class Planner:
             raise InvalidInput("goal_heading is set but the goal has no heading")
         return GoalRegion(float(goal[0]), float(goal[1]), half, heading, s.goal_heading_tolerance)
 
-    def plan(self, world: World, start, goal, cancel=None, progress=None) -> PlanResult:
+    def plan(self, world: World, start, goal, cancel=None, progress=None, started: float | None = None) -> PlanResult:
         """Plan from a start state to a goal position.
 
         Parameters
@@ -382,6 +382,9 @@ class Planner:
             ``progress(budget)`` about every 0.1 s while planning, from this
             thread (:class:`.search.Budget`: ``level``, ``expansions``,
             ``elapsed()``, ``best_cost``).
+        started : float, optional
+            ``time.monotonic()`` when the request's time budget began [s]
+            (e.g. before its world was built); now by default.
 
         Raises
         ------
@@ -391,7 +394,7 @@ class Planner:
         s = self.settings
         start = _pose(start, "start", 3)
         goal = _pose(goal, "goal", 2)
-        budget = Budget(s.max_planning_time, s.max_iterations, cancel, progress)
+        budget = Budget(s.max_planning_time, s.max_iterations, cancel, progress, started=started)
         _check_endpoints(world, start, goal)
         spacing = min(s.sample_spacing, 0.9 * world.finest_resolution)
         footprint = self._footprint_checker(world, spacing)
@@ -721,15 +724,13 @@ def _pose(values, what: str, min_len: int) -> tuple[float, ...]:
 
 def _check_endpoints(world: World, start, goal) -> None:
     if not world.inside_bounds(start[0], start[1]):
-        raise StartOutsideMap(f"start ({start[0]:.3f}, {start[1]:.3f}) is outside the map "
-                              f"bounds {tuple(round(b, 3) for b in world.bounds)}")
+        raise StartOutsideMap(f"start {fmt_tuple(start[:2])} is outside the map bounds {fmt_tuple(world.bounds)}")
     if not world.inside_bounds(goal[0], goal[1]):
-        raise GoalOutsideMap(f"goal ({goal[0]:.3f}, {goal[1]:.3f}) is outside the map "
-                             f"bounds {tuple(round(b, 3) for b in world.bounds)}")
+        raise GoalOutsideMap(f"goal {fmt_tuple(goal[:2])} is outside the map bounds {fmt_tuple(world.bounds)}")
     if world.blocked_points(start[0], start[1]):
-        raise StartInCollision(f"start ({start[0]:.3f}, {start[1]:.3f}) is inside an obstacle")
+        raise StartInCollision(f"start {fmt_tuple(start[:2])} is inside an obstacle")
     if world.blocked_points(goal[0], goal[1]):
-        raise GoalInCollision(f"goal ({goal[0]:.3f}, {goal[1]:.3f}) is inside an obstacle")
+        raise GoalInCollision(f"goal {fmt_tuple(goal[:2])} is inside an obstacle")
 
 
 #: Headings at which a footprint is tried at a goal whose heading is free.

@@ -56,6 +56,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .cancel import cancel_reason
 from .connections import ConnectionChecker
 from .dubins import DubinsPath, shortest_length, shortest_length_to_point, shortest_path, shortest_path_to_point
 from .errors import InvalidInput, NoPathFound, PlanningCanceled, PlanningTimeout
@@ -91,11 +92,14 @@ class Budget:
         ``generated``, ``elapsed()`` and ``best_cost`` tell how far it is.
     progress_interval : float
         [s].
+    started : float, optional
+        ``time.monotonic()`` when the budget began [s], if before now (the
+        request's world build counts against it); now by default.
     """
 
     def __init__(self, max_time: float, max_expansions: int, cancel=None, progress=None,
-                 progress_interval: float = 0.1) -> None:
-        self.started = time.monotonic()
+                 progress_interval: float = 0.1, started: float | None = None) -> None:
+        self.started = time.monotonic() if started is None else float(started)
         self.deadline = self.started + max_time
         self.max_time = max_time
         self.max_expansions = max_expansions
@@ -116,8 +120,8 @@ class Budget:
     def check(self) -> None:
         """Raise if the plan must stop now."""
         if self.cancel is not None and self.cancel.is_set():
-            raise PlanningCanceled("planning was canceled by a newer request",
-                                   explored_states=self.expansions, generated_states=self.generated)
+            raise PlanningCanceled(cancel_reason(self.cancel), explored_states=self.expansions,
+                                   generated_states=self.generated)
         now = time.monotonic()
         if self.progress is not None and now >= self._next_report:
             self._next_report = now + self.progress_interval

@@ -29,6 +29,7 @@ import traceback
 from dataclasses import dataclass, field
 from typing import Callable
 
+from .cancel import CancelToken, cancel_reason
 from .errors import PlanningCanceled
 
 
@@ -56,7 +57,7 @@ class Job:
     run: Callable
     finish: Callable
     label: str = ""
-    cancel: threading.Event = field(default_factory=threading.Event, repr=False)
+    cancel: CancelToken = field(default_factory=CancelToken, repr=False)
     _finished: bool = field(default=False, repr=False)
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
@@ -109,13 +110,15 @@ class PlanningWorker:
             else:
                 superseded, self._pending, job_now = self._pending, job, None
                 if self._running is not None:
-                    self._running.cancel.set()
+                    self._running.cancel.cancel(f"request #{self._running.seq} was superseded by newer request "
+                                                f"#{job.seq} ({job.label or 'unlabelled'})")
                 self._cv.notify()
         if job_now is not None:
             self._finish(job_now, None, PlanningCanceled("the planner is shutting down"))
         if superseded is not None:
             self._finish(superseded, None, PlanningCanceled(
-                f"request #{superseded.seq} was superseded by a newer request before planning started"))
+                f"request #{superseded.seq} was superseded by newer request #{job.seq} ({job.label or 'unlabelled'}) "
+            "before planning started"))
 
     def cancel(self, seq: int, reason: str = "") -> bool:
         """Cancel the job numbered ``seq``: a pending one is finished as cancelled now, a running one
@@ -125,7 +128,7 @@ class PlanningWorker:
             if self._pending is not None and self._pending.seq == seq:
                 job, self._pending = self._pending, None
             elif self._running is not None and self._running.seq == seq:
-                self._running.cancel.set()
+                self._running.cancel.cancel(reason or f"request #{seq} was canceled")
                 return True
             else:
                 return False
@@ -167,7 +170,7 @@ class PlanningWorker:
             self._stopping = True
             pending, self._pending = self._pending, None
             if self._running is not None:
-                self._running.cancel.set()
+                self._running.cancel.cancel("the planner is shutting down")
             self._cv.notify_all()
         if pending is not None:
             self._finish(pending, None, PlanningCanceled("the planner is shutting down"))
@@ -200,7 +203,7 @@ class PlanningWorker:
                 error = exc
             if error is None and job.cancel.is_set():
                 # Cancelled after the plan's last budget check: the caller asked for no result.
-                result, error = None, PlanningCanceled(f"request #{job.seq} was canceled")
+                result, error = None, PlanningCanceled(cancel_reason(job.cancel, f"request #{job.seq} was canceled"))
             # Finished before it stops counting as running: whoever waits for the worker to be idle
             # then knows the job's answer is out.
             self._finish(job, result, error)

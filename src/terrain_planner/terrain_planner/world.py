@@ -16,7 +16,7 @@ import numpy as np
 import shapely
 from scipy import ndimage
 
-from .errors import InvalidInput
+from .errors import InvalidInput, fmt, fmt_tuple, truncate
 from .grids import ClearMap, CoarseMask, GridGeometry, Raster
 from .terrain import TerrainModel
 
@@ -37,16 +37,78 @@ class OccupancyGrid:
     geometry: GridGeometry
 
 
-def _check_bounds(bounds) -> tuple[float, float, float, float]:
+#: Largest coordinate magnitude of a world's bounds [m]: 1000 km, far beyond any map a car plans
+#: on, and small enough that float64 still resolves 1e-9 m there (its spacing at 1e6 is 1.2e-10).
+MAX_COORDINATE = 1e6
+
+
+def check_bounds(bounds, what: str = "bounds") -> tuple[float, float, float, float]:
+    """Checked (xmin, ymin, xmax, ymax) [m]: finite, within +-MAX_COORDINATE, xmax > xmin, ymax > ymin.
+
+    Raises
+    ------
+    InvalidInput
+        Naming ``what`` (e.g. ``"map"``) and the bad values.
+    """
     try:
         xmin, ymin, xmax, ymax = (float(v) for v in bounds)
     except (TypeError, ValueError):
-        raise InvalidInput(f"bounds must be [xmin, ymin, xmax, ymax] in m, got {bounds!r}") from None
-    if not all(math.isfinite(v) for v in (xmin, ymin, xmax, ymax)):
-        raise InvalidInput(f"bounds must be finite, got {bounds!r}")
+        raise InvalidInput(f"{what} must be [xmin, ymin, xmax, ymax] in m, got {truncate(repr(bounds), 200)}") from None
+    values = (xmin, ymin, xmax, ymax)
+    if not all(math.isfinite(v) for v in values):
+        raise InvalidInput(f"{what} must be finite, got {fmt_tuple(values)}")
+    if max(abs(v) for v in values) > MAX_COORDINATE:
+        raise InvalidInput(f"{what} {fmt_tuple(values)} reach beyond +-{MAX_COORDINATE:.0e} m; place the map's "
+                           "origin near the robot (a local frame)")
     if xmax <= xmin or ymax <= ymin:
-        raise InvalidInput(f"bounds must have xmax > xmin and ymax > ymin, got {bounds!r}")
+        raise InvalidInput(f"{what} must have xmax > xmin and ymax > ymin, got {fmt_tuple(values)}")
     return xmin, ymin, xmax, ymax
+
+
+#: Most cells one inflation strip spans before the build checks its budget and cancel again:
+#: about 10 ms of distance transform on this class of machine.
+_INFLATION_STRIP_CELLS = 250_000
+
+
+def inflate(blocked: np.ndarray, resolution: float, radius: float, check=None) -> np.ndarray:
+    """Grow blocked cells by ``radius`` [m]: a cell is blocked when a blocked cell's centre lies within
+    ``radius`` of its centre.
+
+    A Euclidean distance transform, O(cells) whatever the radius (a dilation with a disk costs
+    cells x disk area: 10 s for 4 m on a 30 m map at 5 cm), run in strips of rows padded by the
+    radius so that each strip is exact and ``check()`` runs between strips.  The squared distance
+    is compared as the disk test did, ``(dx^2 + dy^2) res^2 <= radius^2`` on whole cells, so the
+    result equals the disk dilation cell for cell.
+
+    Parameters
+    ----------
+    blocked : numpy.ndarray
+        (H, W) bool.
+    resolution : float
+        Cell size [m].
+    radius : float
+        [m], > 0.
+    check : callable, optional
+        Raises to stop (a planning budget's ``check``).
+    """
+    height, width = blocked.shape
+    reach = int(math.ceil(radius / resolution))  # no blocked cell further than this many rows counts
+    # Strips at least four radii tall keep the padding's extra work within 50 %.
+    rows = max(1, 4 * reach, _INFLATION_STRIP_CELLS // max(width, 1))
+    out = np.zeros_like(blocked, dtype=bool)
+    limit = radius * radius
+    for top in range(0, height, rows):
+        if check is not None:
+            check()
+        bottom = min(height, top + rows)
+        lo, hi = max(0, top - reach), min(height, bottom + reach)
+        strip = blocked[lo:hi]
+        if not strip.any():
+            continue
+        distance = ndimage.distance_transform_edt(~strip)[top - lo:bottom - lo]
+        squared = np.rint(distance * distance)  # whole cells: sqrt then square is exact to rounding
+        out[top:bottom] = squared * resolution ** 2 <= limit
+    return out
 
 
 def check_map_options(occupied_threshold, inflation_radius) -> tuple[int, float]:
@@ -69,6 +131,20 @@ def check_map_options(occupied_threshold, inflation_radius) -> tuple[int, float]
     return threshold, radius
 
 
+def check_inflation(radius: float, bounds) -> None:
+    """Refuse an inflation radius [m] larger than the longest side of the world's ``bounds`` [m]: one
+    obstacle would cover most of the map, and building it would only cost time.
+
+    Raises
+    ------
+    InvalidInput
+    """
+    longest = max(bounds[2] - bounds[0], bounds[3] - bounds[1])
+    if radius > longest:
+        raise InvalidInput(f"inflation_radius {fmt(radius)} m is larger than the map's longest side "
+                           f"({fmt(longest)} m); use at most that (a robot's half-width plus a margin)")
+
+
 class World:
     """Obstacles and terrain, with vectorised collision queries.
 
@@ -89,18 +165,24 @@ class World:
     terrain : TerrainModel or None
         Terrain costs; uniform cost 1 when None.
     inflation_radius : float
-        Obstacles grow by this much [m] (robot half-width plus margin).
+        Obstacles grow by this much [m] (robot half-width plus margin); at
+        most the world's longest side.
+    check : callable, optional
+        Called between the build's stages, raises to stop it (a planning
+        budget's ``check``: the build honours the budget and a cancel).
     """
 
     def __init__(self, bounds=None, obstacles=(), occupancy: OccupancyGrid | None = None,
                  occupied_threshold: int = 65, allow_unknown: bool = True,
-                 terrain: TerrainModel | None = None, inflation_radius: float = 0.0) -> None:
+                 terrain: TerrainModel | None = None, inflation_radius: float = 0.0, check=None) -> None:
         if bounds is None:
             if occupancy is None:
                 raise InvalidInput("a world needs bounds or an occupancy grid")
             bounds = occupancy.geometry.bounds
-        self.bounds = _check_bounds(bounds)
+        self.bounds = check_bounds(bounds)
         occupied_threshold, inflation_radius = check_map_options(occupied_threshold, inflation_radius)
+        check_inflation(inflation_radius, self.bounds)
+        check = check if check is not None else (lambda: None)
         self.terrain = terrain if terrain is not None else TerrainModel()
         self.obstacles = tuple(obstacles)
         self.occupied_threshold = int(occupied_threshold)
@@ -108,8 +190,10 @@ class World:
         self.inflation_radius = float(inflation_radius)
         self.occupancy = occupancy
         union = shapely.union_all(self.obstacles) if self.obstacles else None
+        check()
         if union is not None and inflation_radius > 0:
             union = union.buffer(inflation_radius)
+            check()
         if union is not None:
             shapely.prepare(union)
         self._union = union
@@ -121,14 +205,12 @@ class World:
             blocked = data >= occupied_threshold
             if not allow_unknown:
                 blocked |= data < 0
+            check()
             if inflation_radius > 0 and blocked.any():
-                r = int(math.ceil(inflation_radius / g.resolution))
-                yy, xx = np.mgrid[-r:r + 1, -r:r + 1]
-                disk = (xx * xx + yy * yy) * g.resolution ** 2 <= inflation_radius ** 2
-                blocked = ndimage.binary_dilation(blocked, structure=disk)
+                blocked = inflate(blocked, g.resolution, inflation_radius, check)
             # Beyond the grid's edge is unknown space.
             self._occupied = Raster(blocked, g, outside=not allow_unknown)
-        self._rasters = [r for r in (self._occupied, self.terrain.impassable) if r is not None]
+        self._rasters = [r for r in (self._occupied, *self.terrain.impassable_rasters) if r is not None]
         self._clear_maps: dict[tuple, ClearMap] = {}
         #: Structures derived from this world by other modules (a footprint's obstacle index), kept
         #: with it so that they live exactly as long as the world does.

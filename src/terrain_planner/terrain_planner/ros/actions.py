@@ -36,6 +36,7 @@ from builtin_interfaces.msg import Duration
 from nav_msgs.msg import Path
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.action.server import GoalEvent
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from terrain_planner_msgs.msg import PlannerStatus
 
 from . import conversions as conv
@@ -61,6 +62,12 @@ NAV2_ERROR_CODES = {
 
 #: How long a finished goal's result stays available to its client [s].
 RESULT_TIMEOUT = 10
+
+#: The action's services keep 1,000 requests, not rclpy's 10 (services default, keep last 10): 100
+#: goals sent back to back lost all but 16-20 of them in the server's reader.  Reliable, volatile,
+#: as the default.  A client that sends bursts needs a deep profile of its own too (this one).
+DEEP_SERVICE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                              durability=DurabilityPolicy.VOLATILE)
 
 
 @dataclass(frozen=True)
@@ -153,7 +160,9 @@ class PlanActionServer:
         self._server = ActionServer(node, glue.action_type, glue.name, execute_callback=self._execute,
                                     goal_callback=lambda request: GoalResponse.ACCEPT,
                                     handle_accepted_callback=self._accepted, cancel_callback=self._cancel,
-                                    result_timeout=RESULT_TIMEOUT)
+                                    result_timeout=RESULT_TIMEOUT, goal_service_qos_profile=DEEP_SERVICE_QOS,
+                                    result_service_qos_profile=DEEP_SERVICE_QOS,
+                                    cancel_service_qos_profile=DEEP_SERVICE_QOS)
 
     def destroy(self) -> None:
         self._server.destroy()

@@ -30,18 +30,19 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import shapely
 from geometry_msgs.msg import Point, Point32, Polygon, Pose, PoseStamped, Quaternion
 from nav_msgs.msg import MapMetaData, OccupancyGrid as OccupancyGridMsg, Path
 from std_msgs.msg import ColorRGBA, Header
 from terrain_planner_msgs.msg import PlannerStatus, TerrainLayer, TerrainRegion as TerrainRegionMsg
 from visualization_msgs.msg import Marker, MarkerArray
 
-from ..errors import InvalidInput, PlannerError
+from ..errors import InvalidInput, PlannerError, UnexpectedError, fmt, fmt_tuple, truncate
 from ..grids import GridGeometry, Raster
 from ..maps import MASK_KINDS, mask_costs
 from ..planner import describe_levels
 from ..terrain import CostGrid, TerrainModel, TerrainRegion, make_polygon
-from ..world import OccupancyGrid
+from ..world import OccupancyGrid, check_bounds
 from ..parameters import DEFAULT_MAX_CELLS  # the largest grid accepted by default [cells]
 
 #: Allowed deviation of a quaternion's norm from 1.
@@ -50,6 +51,14 @@ QUATERNION_NORM_TOLERANCE = 1e-3
 ORIGIN_ROTATION_TOLERANCE = 1e-6
 #: Terrain-mask interpretations (the ``terrain_mask_kind`` parameter), from :mod:`.maps`.
 MASK_KINDS = tuple(MASK_KINDS)
+
+#: Finest grid cell accepted [m]: 1 mm, finer than any robot's map; the planner's collision checks
+#: sample rasters at 0.9 of their finest cell, so a 1e-5 m mask once cost seconds and gigabytes.
+MIN_RESOLUTION = 1e-3
+#: Most polygons a terrain layer may hold, and most vertices over all of them: reading them is
+#: linear, and these bound it to about a second on the executor.
+MAX_TERRAIN_REGIONS = 100_000
+MAX_TERRAIN_VERTICES = 1_000_000
 
 _UINT32_MAX = 2 ** 32 - 1
 
@@ -166,8 +175,9 @@ def grid_geometry_from_info(info: MapMetaData, what: str, max_cells: int = DEFAU
         raise InvalidInput(f"{what}: {width} x {height} = {width * height} cells is more than the "
                            f"{max_cells} accepted (parameter max_map_cells)")
     res = float(info.resolution)
-    if not (math.isfinite(res) and res > 0):
-        raise InvalidInput(f"{what}: resolution must be a finite number > 0 m/cell, got {res}")
+    if not (math.isfinite(res) and res >= MIN_RESOLUTION):
+        raise InvalidInput(f"{what}: resolution must be a finite number >= {MIN_RESOLUTION} m/cell, got {fmt(res, 6)}"
+                           " (finer cells would make every collision check sample that finely)")
     # The field is float32: map_server's 0.05 arrives as 0.0500000007.  The shortest decimal that
     # float32 holds is what the sender meant, and keeps cell edges where the map file puts them.
     res = float(np.format_float_positional(np.float32(res), unique=True, trim="-"))
@@ -182,7 +192,9 @@ def grid_geometry_from_info(info: MapMetaData, what: str, max_cells: int = DEFAU
     if angle > ORIGIN_ROTATION_TOLERANCE:
         raise InvalidInput(f"{what}: the origin is rotated by {angle:.6g} rad; rotated grids are not "
                            "supported (publish the grid axis-aligned with its frame)")
-    return GridGeometry(width, height, res, (float(o.x), float(o.y)))
+    geometry = GridGeometry(width, height, res, (float(o.x), float(o.y)))
+    check_bounds(geometry.bounds, f"{what}: bounds")  # refused now, not at every plan after
+    return geometry
 
 
 def _buffer_array(values, dtype) -> np.ndarray:
@@ -304,6 +316,31 @@ def _check_cost(value: float, what: str) -> float:
     return value
 
 
+def make_polygons(point_arrays: list, whats: list) -> list:
+    """:func:`..terrain.make_polygon` for many polygons at once: the same checks and messages, in a
+    few vectorised shapely calls (50,000 triangles in tens of ms rather than seconds, on the executor
+    thread)."""
+    if not point_arrays:
+        return []
+    arrays = []
+    for points in point_arrays:
+        if len(points) >= 2 and np.array_equal(points[0], points[-1]):
+            points = points[:-1]  # a closed ring repeats its first vertex
+        arrays.append(points)
+    counts = np.array([len(a) for a in arrays])
+    coords = np.concatenate(arrays) if counts.sum() else np.zeros((0, 2))
+    if (counts < 3).any() or not np.isfinite(coords).all():
+        bad = next(n for n, a in enumerate(arrays) if len(a) < 3 or not np.isfinite(a).all())
+        make_polygon(point_arrays[bad], whats[bad])  # raises the one-polygon message
+    rings = shapely.linearrings(coords, indices=np.repeat(np.arange(len(arrays)), counts))
+    polygons = shapely.polygons(rings)
+    good = (shapely.area(shapely.convex_hull(polygons)) > 0) & shapely.is_valid(polygons)
+    if not good.all():
+        bad = int(np.flatnonzero(~good)[0])
+        make_polygon(point_arrays[bad], whats[bad])  # raises the one-polygon message
+    return list(polygons)
+
+
 def terrain_from_msg(msg: TerrainLayer, max_cells: int = DEFAULT_MAX_CELLS) -> TerrainLayerData:
     """Check a ``TerrainLayer`` and turn it into core terrain data.
 
@@ -317,12 +354,19 @@ def terrain_from_msg(msg: TerrainLayer, max_cells: int = DEFAULT_MAX_CELLS) -> T
         whose values are not finite and > 0.
     """
     default_cost = _check_cost(msg.default_cost, "terrain default_cost")
-    regions = []
-    for n, region in enumerate(msg.regions):
-        what = f"terrain region {n} ({region.label or 'unlabelled'})"
-        cost = _check_cost(region.cost, what)
-        points = np.array([(p.x, p.y) for p in region.polygon.points], dtype=float).reshape(-1, 2)
-        regions.append(TerrainRegion(make_polygon(points, what), cost, region.label))
+    if len(msg.regions) > MAX_TERRAIN_REGIONS:
+        raise InvalidInput(f"terrain layer has {len(msg.regions)} regions; at most {MAX_TERRAIN_REGIONS} are "
+                           "accepted (merge small polygons, or send a cost grid)")
+    whats = [f"terrain region {n} ({truncate(region.label, 60) or 'unlabelled'})" for n, region in enumerate(msg.regions)]
+    costs = [_check_cost(region.cost, what) for region, what in zip(msg.regions, whats)]
+    vertices = sum(len(region.polygon.points) for region in msg.regions)
+    if vertices > MAX_TERRAIN_VERTICES:
+        raise InvalidInput(f"terrain layer has {vertices} polygon vertices; at most {MAX_TERRAIN_VERTICES} are "
+                           "accepted (simplify the polygons, or send a cost grid)")
+    points = [np.array([(p.x, p.y) for p in region.polygon.points], dtype=float).reshape(-1, 2)
+              for region in msg.regions]
+    regions = [TerrainRegion(polygon, cost, region.label) for polygon, cost, region in
+               zip(make_polygons(points, whats), costs, msg.regions)]
     cost_grid = None
     costs = _buffer_array(msg.costs, np.float32)
     if costs.size:
@@ -611,13 +655,13 @@ def status_from_error(exc: BaseException, heuristic: str, frame_id: str, stamp,
     prefix : str
         Put before the exception text, e.g. ``"map rejected: "``.
     """
-    text = str(exc) if isinstance(exc, PlannerError) else f"unexpected {type(exc).__name__}: {exc}"
-    levels = getattr(exc, "levels", None)
-    if levels:
-        text += f" ({describe_levels(levels)})"
+    if not isinstance(exc, PlannerError):
+        exc = UnexpectedError("reading the input", exc)
+    text = str(exc)
+    if exc.levels:
+        text += f" ({describe_levels(exc.levels)})"
     return PlannerStatus(
-        header=_header(frame_id, stamp), code=status_code(exc), message=prefix + text,
-        explored_states=_count(getattr(exc, "explored_states", 0)),
-        generated_states=_count(getattr(exc, "generated_states", 0)),
+        header=_header(frame_id, stamp), code=status_code(exc), message=truncate(prefix + text),
+        explored_states=_count(exc.explored_states), generated_states=_count(exc.generated_states),
         resolution=0, planning_time=float(planning_time), path_length=0.0, path_cost=0.0,
         travel_time=0.0, heuristic=str(heuristic))

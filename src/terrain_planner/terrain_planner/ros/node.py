@@ -55,13 +55,14 @@ from visualization_msgs.msg import MarkerArray
 
 from . import conversions as conv
 from .actions import serve_actions
-from ..errors import InvalidInput, PlannerError
+from ..errors import InvalidInput, PlannerError, UnexpectedError, fmt, fmt_tuple
 from ..parameters import BY_NAME, PARAMETERS, MapOptions, Param, map_options_from_values, settings_from_values, \
     values_from_settings
 from ..planner import Planner, PlannerSettings, PlanResult, describe_levels
 from ..routes import RouteResult, plan_route
+from ..search import Budget
 from ..worker import Job, PlanningWorker
-from ..world import World
+from ..world import World, check_inflation
 
 
 # --------------------------------------------------------------------------- parameters
@@ -202,10 +203,6 @@ def _latched(depth: int = 1) -> QoSProfile:
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-def _fmt(pose) -> str:
-    return "(" + ", ".join(f"{v:.3f}" for v in pose) + ")"
-
-
 class PlannerNode(Node):
     """The ``terrain_planner`` node.
 
@@ -288,7 +285,11 @@ class PlannerNode(Node):
             values = dict(self._values)
             values.update({p.name: p.value for p in params if p.name in BY_NAME})
             settings_from_values(values)
-            map_options_from_values(values)
+            options = map_options_from_values(values)
+            with self._cv:
+                occupancy = self._occupancy
+            if occupancy is not None:
+                check_inflation(options.inflation_radius, occupancy.geometry.bounds)
         except InvalidInput as exc:
             self.get_logger().warning(f"parameter change rejected: {exc}")
             return SetParametersResult(successful=False, reason=str(exc))
@@ -352,7 +353,7 @@ class PlannerNode(Node):
                 self._versions[0] += 1
             g = grid.geometry
             self.get_logger().info(f"map: {g.width} x {g.height} cells of {g.resolution:.6g} m in frame {frame!r}, "
-                                   f"bounds {tuple(round(b, 3) for b in g.bounds)}")
+                                   f"bounds {fmt_tuple(g.bounds)}")
             self._replan_after_update("map")
         except Exception as exc:
             kept = "keeping the previous map" if self._occupancy is not None else "no map yet"
@@ -364,6 +365,9 @@ class PlannerNode(Node):
                 max_cells, map_frame = self._map_options.max_map_cells, self._map_frame
             layer = conv.terrain_from_msg(msg, max_cells)
             conv.check_frame(layer.frame_id, map_frame, "terrain layer")
+            with self._cv:
+                mask = None if self._mask is None else self._mask[2]
+            conv.terrain_model(layer, mask)  # the costs together (their ratio) are refused now, not at each plan
             with self._cv:
                 self._terrain = layer
                 self._versions[1] += 1
@@ -385,6 +389,9 @@ class PlannerNode(Node):
             # Converted once per message (and here, so it fails now rather than at plan time).
             costs = conv.mask_cost_grid(grid, kind)
             with self._cv:
+                layer = self._terrain
+            conv.terrain_model(layer, costs)  # the costs together (their ratio) are refused now, not at each plan
+            with self._cv:
                 self._mask, self._mask_frame = (grid, kind, costs), msg.header.frame_id
                 self._versions[2] += 1
             self.get_logger().info(f"terrain_mask: {grid.geometry.width} x {grid.geometry.height} cells "
@@ -403,7 +410,7 @@ class PlannerNode(Node):
             with self._cv:
                 self._start = (start, msg.header.frame_id)
                 plan = self._goal is not None and (self._values["replan_on_start"] or self._goal_waiting)
-            self.get_logger().info(f"{topic}: start {_fmt(start)}" + ("" if plan else " stored"))
+            self.get_logger().info(f"{topic}: start {fmt_tuple(start)}" + ("" if plan else " stored"))
             if plan:
                 self._request_plan(topic)
         except Exception as exc:
@@ -416,7 +423,7 @@ class PlannerNode(Node):
             goal = conv.pose_from_msg(msg.pose, msg.header.frame_id, map_frame, "goal_pose")
             with self._cv:
                 self._goal = (goal, msg.header.frame_id)
-            self.get_logger().info(f"goal_pose: goal {_fmt(goal)}")
+            self.get_logger().info(f"goal_pose: goal {fmt_tuple(goal)}")
             self._request_plan("goal_pose")
         except Exception as exc:
             self._reject(exc, "goal_pose", prefix="goal_pose rejected: ")
@@ -507,8 +514,8 @@ class PlannerNode(Node):
             if on_done is not None:
                 on_done(Outcome(None, status, Path(header=status.header)))
             return None
-        goals_text = " -> ".join(_fmt(g) for g in request.goals)
-        self.get_logger().info(f"request #{request.seq} ({trigger}): start {_fmt(request.start)} -> {goals_text}"
+        goals_text = " -> ".join(fmt_tuple(g) for g in request.goals)
+        self.get_logger().info(f"request #{request.seq} ({trigger}): start {fmt_tuple(request.start)} -> {goals_text}"
                                + (" (order optimised)" if optimize_order and request.is_route else ""))
         job = Job(request.seq, lambda worker, cancel: self._plan(worker, cancel, request, inputs, progress),
                   lambda result, error: self._finish(request, inputs, result, error, on_done), trigger)
@@ -521,8 +528,9 @@ class PlannerNode(Node):
 
     # ----------------------------------------------------------------- worker side
 
-    def _world_for(self, inputs: _Inputs) -> World:
-        """The core World of the inputs (built by the worker once per change)."""
+    def _world_for(self, inputs: _Inputs, check) -> World:
+        """The core World of the inputs (built by the worker once per change, within the request's
+        budget: ``check`` raises on a timeout or a cancel)."""
         map_frame = inputs.map_frame
         if inputs.terrain is not None:
             conv.check_frame(inputs.terrain.frame_id, map_frame, "terrain layer")
@@ -538,21 +546,27 @@ class PlannerNode(Node):
         o = inputs.map_options
         started = time.monotonic()
         world = World(None, (), inputs.occupancy, occupied_threshold=o.occupied_threshold,
-                      allow_unknown=o.allow_unknown, terrain=terrain, inflation_radius=o.inflation_radius)
+                      allow_unknown=o.allow_unknown, terrain=terrain, inflation_radius=o.inflation_radius,
+                      check=check)
         self.get_logger().info(f"world built in {time.monotonic() - started:.3f} s (map v{inputs.versions[0]}, "
                                f"terrain v{inputs.versions[1]}, mask v{inputs.versions[2]})")
         return world
 
     def _plan(self, worker: PlanningWorker, cancel, request: PlanRequest, inputs: _Inputs, progress):
-        """A job's ``run``: on the worker thread."""
+        """A job's ``run``: on the worker thread.  Whatever fails comes out as a PlannerError (an
+        unexpected exception wrapped with the stage it came from) with the time spent."""
         s = inputs.settings
         self.get_logger().info(
             f"request #{request.seq}: planning with {s.search_heuristic}, {s.motion_model if s.reverses else 'dubins'}"
             f"{', footprint' if s.footprint is not None else ''}, levels 1..{s.max_resolution}"
             f"{' (anytime)' if s.anytime else ''}, budget {s.max_planning_time} s / {s.max_iterations} states")
         started = time.monotonic()
+        stage = "building the world"
         try:
-            world = worker.world((inputs.versions, inputs.map_options), lambda: self._world_for(inputs))
+            # The world's build counts against the request's budget and honours its cancel.
+            budget = Budget(s.max_planning_time, s.max_iterations, cancel, started=started)
+            world = worker.world((inputs.versions, inputs.map_options), lambda: self._world_for(inputs, budget.check))
+            stage = "planning"
             conv.check_frame(request.start_frame, inputs.map_frame, "start pose")
             for n, frame in enumerate(request.goal_frames):
                 conv.check_frame(frame, inputs.map_frame, "goal pose" if len(request.goals) == 1 else f"goal {n}")
@@ -562,13 +576,16 @@ class PlannerNode(Node):
                                    cancel, leg_progress)
                 return world, route.legs[-1], route, time.monotonic() - started
             step = None if progress is None else (lambda budget: progress(budget, 0))
-            result = inputs.planner.plan(world, request.start, request.goal, cancel=cancel, progress=step)
+            result = inputs.planner.plan(world, request.start, request.goal, cancel=cancel, progress=step,
+                                         started=started)
             return world, result, None, time.monotonic() - started
-        except Exception as exc:
-            exc.planning_time = time.monotonic() - started  # for the status
-            if not isinstance(exc, PlannerError):
-                exc.trace = traceback.format_exc()
+        except PlannerError as exc:
+            exc.planning_time = time.monotonic() - started
             raise
+        except Exception as exc:
+            wrapped = UnexpectedError(stage, exc, traceback.format_exc())
+            wrapped.planning_time = time.monotonic() - started
+            raise wrapped from exc
 
     def _finish(self, request: PlanRequest, inputs: _Inputs, done, error, on_done) -> None:
         """A job's ``finish``: publish the plan, markers and status, then tell the front end (always,
@@ -593,19 +610,18 @@ class PlannerNode(Node):
         frame = inputs.map_frame or ""
         stamp = self._now()  # the plan and the status share it, so a listener can pair them
         if error is not None:
-            status = conv.status_from_error(error, s.heuristic, frame, stamp, getattr(error, "planning_time", 0.0))
-            name = _code_name(status.code)
-            log = self.get_logger().info if isinstance(error, PlannerError) else self.get_logger().error
-            log(f"request #{request.seq}: {name} after {status.planning_time:.3f} s, explored "
-                f"{status.explored_states}, generated {status.generated_states}: {status.message}"
-                + (f"\n{error.trace}" if getattr(error, "trace", "") else ""))
+            if not isinstance(error, PlannerError):  # the worker's own, or a job that bypassed _plan
+                error = UnexpectedError("planning", error)
+            status = conv.status_from_error(error, s.heuristic, frame, stamp, error.planning_time)
             path = conv.path_to_msg(None, frame, stamp)
+            # Published before anything that could fail (a log line): nobody may follow an old path.
             if status.code != PlannerStatus.CANCELED:
                 self._publish(self._plan_pub, path)
                 if inputs.publish_explored:
                     self._publish(self._markers_pub, conv.markers_to_msg(
                         None, request.start, request.goal, s.goal_half_width(), frame, stamp, 0))
             self._publish_status(status)
+            self._log_failure(request, status, error)
             on_done(Outcome(request, status, path))
             return
         world, result, route, elapsed = done
@@ -635,6 +651,19 @@ class PlannerNode(Node):
                 result, request.start, last, half, frame, stamp, inputs.max_markers))
         self._publish_status(status)
         on_done(Outcome(request, status, path, route))
+
+    def _log_failure(self, request: PlanRequest, status: PlannerStatus, error: PlannerError) -> None:
+        """One log line for a failed request: INFO for the planner's own answers, ERROR with the
+        traceback for an unexpected one (two call sites: rclpy fixes a call site's severity)."""
+        text = (f"request #{request.seq}: {_code_name(status.code)} after {status.planning_time:.3f} s, explored "
+                f"{status.explored_states}, generated {status.generated_states}: {status.message}")
+        try:
+            if isinstance(error, UnexpectedError):
+                self.get_logger().error(text + (f"\n{error.trace}" if error.trace else ""))
+            else:
+                self.get_logger().info(text)
+        except Exception:  # noqa: BLE001 - a log line must never cost a request its answer
+            pass
 
     def _publish(self, publisher, msg) -> None:
         try:
