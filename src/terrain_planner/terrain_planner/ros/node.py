@@ -46,7 +46,8 @@ import rclpy
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg, Path
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
-from rclpy.executors import ExternalShutdownException
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -254,14 +255,18 @@ class PlannerNode(Node):
         self._status_pub = self.create_publisher(
             PlannerStatus, "planner_status",
             QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE))
-        self.create_subscription(OccupancyGridMsg, "map", self._on_map, _latched())
-        self.create_subscription(TerrainLayer, "terrain", self._on_terrain, _latched())
-        self.create_subscription(OccupancyGridMsg, "terrain_mask", self._on_mask, _latched())
+        # The inputs share one callback group: read one at a time, in order of arrival, while a
+        # multi-threaded executor (run_node's) keeps parameters and actions answering meanwhile.
+        inputs = MutuallyExclusiveCallbackGroup()
+        self.create_subscription(OccupancyGridMsg, "map", self._on_map, _latched(), callback_group=inputs)
+        self.create_subscription(TerrainLayer, "terrain", self._on_terrain, _latched(), callback_group=inputs)
+        self.create_subscription(OccupancyGridMsg, "terrain_mask", self._on_mask, _latched(), callback_group=inputs)
         # Poses: reliable and volatile, as RViz's tools publish them.
-        self.create_subscription(PoseStamped, "start_pose", lambda m: self._on_start(m, "start_pose"), 10)
+        self.create_subscription(PoseStamped, "start_pose", lambda m: self._on_start(m, "start_pose"), 10,
+                                 callback_group=inputs)
         self.create_subscription(PoseWithCovarianceStamped, "initialpose",
-                                 lambda m: self._on_start(m, "initialpose"), 10)
-        self.create_subscription(PoseStamped, "goal_pose", self._on_goal, 10)
+                                 lambda m: self._on_start(m, "initialpose"), 10, callback_group=inputs)
+        self.create_subscription(PoseStamped, "goal_pose", self._on_goal, 10, callback_group=inputs)
         # The action servers: ours always, Nav2's types as nav2_actions says.
         try:
             self.action_servers = serve_actions(self, str(self._values["nav2_actions"]))
@@ -700,7 +705,11 @@ def run_node(make_node, refusal: str, refused_code: int) -> int:
         rclpy.try_shutdown()
         return refused_code
     try:
-        rclpy.spin(node)
+        # Two threads: a large input being read (one callback group) does not hold up parameter
+        # services and action requests (the other).
+        executor = MultiThreadedExecutor(num_threads=2, context=node.context)
+        executor.add_node(node)
+        executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except Exception:
