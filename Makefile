@@ -8,7 +8,7 @@ export ROS_DOMAIN_ID ?= 42
 
 IN_ENV := scripts/in-env
 
-.PHONY: setup demo test bench soak clean distclean
+.PHONY: setup demo test bench soak golden clean distclean
 
 setup:
 	scripts/setup
@@ -25,6 +25,11 @@ bench: setup
 
 soak: setup
 	$(IN_ENV) python soak/run.py
+
+# Issue 18's refactor guard: replan every case recorded at 9df9e9f (scenarios, routes, the
+# reproduction grid and the bench worlds) and list every difference; fails on any.
+golden: setup
+	$(IN_ENV) python bench/golden.py compare test/data/golden
 
 # Build outputs only; `make distclean` also removes .venv (the next setup reinstalls it).
 clean:
