@@ -7,6 +7,12 @@ drives through the scenario's ``goals`` as listed, ``--optimize-order`` in the
 cheapest order found (:mod:`.routes`), with the same exit codes.  ``reproduce`` runs the
 paper's eight scenarios with every heuristic and writes a Markdown table beside
 the paper's figures and one PNG per run.
+
+No input makes it print a traceback: a file it cannot read or accept (not
+UTF-8, an alias bomb, an image over ``--max-map-cells``, a world too large
+for memory) is one line on stderr naming the file and the problem, exit 2;
+an exception nobody raised on purpose is one line with its type and message,
+exit 1 (2 while the scenario is being loaded, since the file caused it).
 """
 
 from __future__ import annotations
@@ -20,6 +26,8 @@ from pathlib import Path
 
 from .errors import InvalidInput, PlannerError
 from .heuristics import HEURISTICS
+from .maps import one_line
+from .parameters import DEFAULT_MAX_CELLS
 from .planner import Planner, PlanResult, describe_levels
 from .routes import RouteResult, plan_route
 from .footprint import Footprint
@@ -97,10 +105,12 @@ def cmd_route(scenario: Scenario, args) -> int:
     except InvalidInput as exc:  # goals the scenario loader let through but a route refuses (too many)
         error = exc
         if not args.json:
-            print(f"invalid scenario: {exc}", file=sys.stderr)
+            print(f"invalid scenario: {one_line(exc, MAX_PRINTED)}", file=sys.stderr)
             return 2
     except PlannerError as exc:
         error = exc
+    except Exception as exc:  # noqa: BLE001 - reported with its type, exit 1, never a traceback
+        error = UnexpectedFailure(exc, "planning the route")
     if args.json:
         print(json.dumps(route_json(route, scenario, error)))
         return 0 if route is not None else (2 if isinstance(error, InvalidInput) else 1)
@@ -160,17 +170,40 @@ def _apply_overrides(scenario: Scenario, args) -> Scenario:
     return scenario.with_settings(**changes) if changes else scenario
 
 
+#: Longest message the command line prints for a failure [characters].
+MAX_PRINTED = 1000
+
+
+class UnexpectedFailure(PlannerError):
+    """An exception nobody raised on purpose, as one line with its type (INVALID_INPUT, as the node says)."""
+
+    status = "INVALID_INPUT"
+
+    def __init__(self, error: BaseException, stage: str) -> None:
+        reason = str(error) or ("out of memory" if isinstance(error, MemoryError) else "no message")
+        super().__init__(f"unexpected {type(error).__name__} while {stage}: {one_line(reason, MAX_PRINTED)}")
+
+
+def _refuse(args, prefix: str, message, status: str = InvalidInput.status, code: int = 2) -> int:
+    """Report a failure outside planning: ``prefix message`` on one line on stderr, or one JSON object
+    (``message`` alone) with ``--json``; returns the exit code."""
+    message = one_line(message, MAX_PRINTED)
+    if getattr(args, "json", False):
+        print(json.dumps({"found": False, "status": status, "message": message}))
+    else:
+        print(f"{prefix}{message}", file=sys.stderr)
+    return code
+
+
 def cmd_plan(args) -> int:
     try:
-        scenario = _apply_overrides(load_scenario(args.scenario), args)
+        scenario = _apply_overrides(load_scenario(args.scenario, args.max_map_cells), args)
         if args.query:
             scenario = scenario.query(args.query)
     except InvalidInput as exc:
-        if args.json:
-            print(json.dumps({"found": False, "status": exc.status, "message": str(exc)}))
-        else:
-            print(f"invalid scenario: {exc}", file=sys.stderr)
-        return 2
+        return _refuse(args, "invalid scenario: ", exc)
+    except Exception as exc:  # noqa: BLE001 - no traceback for any input; the file caused it, so exit 2
+        return _refuse(args, "invalid scenario: ", f"{args.scenario}: {UnexpectedFailure(exc, 'loading it')}")
     if args.route or args.optimize_order:
         if args.plot:
             print("invalid arguments: --plot draws one plan, not a route", file=sys.stderr)
@@ -181,6 +214,8 @@ def cmd_plan(args) -> int:
         result = Planner(scenario.settings).plan(scenario.world, scenario.start, scenario.goal)
     except PlannerError as exc:
         error = exc
+    except Exception as exc:  # noqa: BLE001 - reported with its type, exit 1, never a traceback
+        error = UnexpectedFailure(exc, "planning")
     if args.plot:
         from .plotting import plot_plan
         half = result.goal_half_width if result is not None else scenario.settings.goal_half_width()
@@ -276,6 +311,16 @@ def _default_scenarios() -> str:
         return "config/scenarios"
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number, got {text[:40]!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m terrain_planner",
                                      description="Terrain-aware multiresolution A* for a Dubins car.")
@@ -306,6 +351,9 @@ def build_parser() -> argparse.ArgumentParser:
                       help="--route in the cheapest order found (exact up to 8 goals), verified by planning")
     plan.add_argument("--json", action="store_true", help="print one JSON object")
     plan.add_argument("--plot", metavar="OUT.png", help="draw the result")
+    plan.add_argument("--max-map-cells", type=_positive_int, default=DEFAULT_MAX_CELLS, metavar="CELLS",
+                      help="larger occupancy or mask images are refused before they are decoded (the node's "
+                           f"max_map_cells) [cells; default {DEFAULT_MAX_CELLS}]")
     plan.set_defaults(func=cmd_plan)
     rep = sub.add_parser("reproduce", help="run the paper's experiments")
     rep.add_argument("--out", default="out/reproduce", help="output directory")
@@ -315,10 +363,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Run the command line with ``argv`` (default ``sys.argv[1:]``); returns the exit code."""
     args = build_parser().parse_args(argv)
     if getattr(args, "scenarios", "") is None:
         args.scenarios = _default_scenarios()
-    return args.func(args)
+    try:
+        return args.func(args)
+    except InvalidInput as exc:  # e.g. a paper scenario that reproduce cannot read
+        return _refuse(args, "invalid input: ", exc)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - e.g. a --plot file that cannot be written: one line, no traceback
+        return _refuse(args, "error: ", UnexpectedFailure(exc, f"running {args.command}"),
+                       UnexpectedFailure.status, 1)
 
 
 

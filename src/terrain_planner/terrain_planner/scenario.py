@@ -32,15 +32,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from .errors import InvalidInput
-from .maps import load_map, mask_costs
+from .maps import clip, load_map, map_from_meta, mask_costs, quote, read_yaml
+from .parameters import DEFAULT_MAX_CELLS
 from .planner import PlannerSettings
 from .terrain import CostGrid, TerrainModel, TerrainRegion, make_polygon
 from .vehicle import VehicleParams
@@ -144,7 +143,7 @@ class Scenario:
         for q in self.queries:
             if q.name == name:
                 return dataclasses.replace(self, start=q.start, goal=q.goal)
-        raise InvalidInput(f"scenario {self.name!r} has no query {name!r}; it has "
+        raise InvalidInput(f"scenario {quote(self.name)} has no query {quote(name)}; it has "
                            f"{', '.join(q.name for q in self.queries)}")
 
     def with_settings(self, **changes) -> "Scenario":
@@ -154,13 +153,16 @@ class Scenario:
 
 def _number_list(value, what: str, lengths) -> tuple:
     if not isinstance(value, (list, tuple)) or len(value) not in lengths:
-        raise InvalidInput(f"{what} must be a list of {' or '.join(map(str, lengths))} numbers, got {value!r}")
+        raise InvalidInput(f"{what} must be a list of {' or '.join(map(str, lengths))} numbers, "
+                           f"got {quote(value)}")
     try:
         out = tuple(float(v) for v in value)
     except (TypeError, ValueError):
-        raise InvalidInput(f"{what} must contain numbers, got {value!r}") from None
+        raise InvalidInput(f"{what} must contain numbers, got {quote(value)}") from None
+    except OverflowError:  # an integer beyond a float's range
+        out = (math.inf,)
     if not all(math.isfinite(v) for v in out):
-        raise InvalidInput(f"{what} contains NaN or infinite values: {value!r}")
+        raise InvalidInput(f"{what} contains NaN or infinite values: {quote(value)}")
     return out
 
 
@@ -168,19 +170,19 @@ def _fields_from(section, cls, what: str, rename=None) -> dict:
     if section is None:
         return {}
     if not isinstance(section, dict):
-        raise InvalidInput(f"{what} must be a mapping, got {section!r}")
+        raise InvalidInput(f"{what} must be a mapping, got {quote(section)}")
     rename = rename or {}
     names = {f.name for f in dataclasses.fields(cls)}
     out = {}
     for key, value in section.items():
         name = rename.get(key, key)
         if name not in names:
-            raise InvalidInput(f"{what}: unknown key {key!r}; known keys: {', '.join(sorted(names))}")
+            raise InvalidInput(f"{what}: unknown key {quote(key)}; known keys: {', '.join(sorted(names))}")
         out[name] = value
     return out
 
 
-def load_occupancy(spec, base: Path):
+def load_occupancy(spec, base: Path, max_cells: int = DEFAULT_MAX_CELLS):
     """The OccupancyGrid of a scenario's ``occupancy`` entry.
 
     Parameters
@@ -190,6 +192,8 @@ def load_occupancy(spec, base: Path):
         ``{image, resolution [m/cell], origin [m, m, rad], mode, negate, occupied_thresh, free_thresh}``.
     base : pathlib.Path
         Directory of the scenario file.
+    max_cells : int
+        Largest map image accepted [cells] (the node's ``max_map_cells``).
 
     Raises
     ------
@@ -197,21 +201,13 @@ def load_occupancy(spec, base: Path):
         From :func:`.maps.load_map`, or a spec of the wrong shape.
     """
     if isinstance(spec, str):
-        return load_map(base / spec).grid
+        return load_map(base / spec, max_cells).grid
     if isinstance(spec, dict) and "image" in spec:
-        # An inline map_server description: write it where load_map can read it.
-        meta = dict(spec)
-        meta["image"] = str((base / spec["image"]).resolve())
-        with tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False) as handle:
-            yaml.safe_dump(meta, handle)
-        try:
-            return load_map(handle.name).grid
-        finally:
-            Path(handle.name).unlink(missing_ok=True)
-    raise InvalidInput(f"occupancy must be a map YAML path or {{image, resolution, origin}}, got {spec!r}")
+        return map_from_meta(spec, base, base, max_cells, what="occupancy").grid
+    raise InvalidInput(f"occupancy must be a map YAML path or {{image, resolution, origin}}, got {quote(spec)}")
 
 
-def load_cost_mask(spec, base: Path) -> CostGrid:
+def load_cost_mask(spec, base: Path, max_cells: int = DEFAULT_MAX_CELLS) -> CostGrid:
     """The cost grid of a scenario's ``terrain_mask`` entry.
 
     Parameters
@@ -221,17 +217,19 @@ def load_cost_mask(spec, base: Path) -> CostGrid:
         :func:`.maps.speed_mask_costs` and :func:`.maps.cost_mask_costs`.
     base : pathlib.Path
         Directory of the scenario file.
+    max_cells : int
+        Largest mask image accepted [cells] (the node's ``max_map_cells``).
 
     Raises
     ------
     InvalidInput
         Unknown kind, or from :func:`.maps.load_map`.
     """
-    if not isinstance(spec, dict) or "map" not in spec:
-        raise InvalidInput(f"terrain_mask must be {{map: PATH, kind: speed_percent|cost}}, got {spec!r}")
+    if not isinstance(spec, dict) or not isinstance(spec.get("map"), str):
+        raise InvalidInput(f"terrain_mask must be {{map: PATH, kind: speed_percent|cost}}, got {quote(spec)}")
     kind = spec.get("kind", "speed_percent")
     mask_costs(np.zeros(0, dtype=np.int8), kind)  # an unknown kind fails before the map is read
-    grid = load_map(base / spec["map"]).grid
+    grid = load_map(base / spec["map"], max_cells).grid
     return CostGrid(mask_costs(grid.data, kind), grid.geometry)
 
 
@@ -239,10 +237,10 @@ def _expect(value, what: str) -> dict:
     """A checked ``expect`` mapping: a misspelt key fails here instead of being checked by nobody."""
     value = value or {}
     if not isinstance(value, dict):
-        raise InvalidInput(f"{what}: expect must be a mapping, got {value!r}")
+        raise InvalidInput(f"{what}: expect must be a mapping, got {quote(value)}")
     unknown = set(value) - set(EXPECT_KEYS)
     if unknown:
-        raise InvalidInput(f"{what}: unknown expect keys {', '.join(sorted(map(str, unknown)))}; known: "
+        raise InvalidInput(f"{what}: unknown expect keys {clip(', '.join(sorted(map(str, unknown))))}; known: "
                            f"{', '.join(sorted(EXPECT_KEYS))}")
     return value
 
@@ -252,16 +250,17 @@ def _queries(data: dict, start: tuple, goal: tuple) -> tuple:
     out = [Query("main", start, goal, _expect(data.get("expect"), "scenario"))]
     extra = data.get("queries") or []
     if not isinstance(extra, list):
-        raise InvalidInput(f"queries must be a list of {{name, start, goal, expect}}, got {extra!r}")
+        raise InvalidInput(f"queries must be a list of {{name, start, goal, expect}}, got {quote(extra)}")
     for n, entry in enumerate(extra):
         if not isinstance(entry, dict) or set(entry) - _QUERY_KEYS or not {"start", "goal"} <= set(entry):
-            raise InvalidInput(f"query {n} must be {{name, start, goal, expect}} with start and goal, got {entry!r}")
+            raise InvalidInput(f"query {n} must be {{name, start, goal, expect}} with start and goal, "
+                               f"got {quote(entry)}")
         name = str(entry.get("name", f"query {n}"))
         if any(q.name == name for q in out):
-            raise InvalidInput(f"query {n}: the name {name!r} is used twice")
-        expect = _expect(entry.get("expect"), f"query {name!r}")
-        out.append(Query(name, _number_list(entry["start"], f"query {name!r} start", (3,)),
-                         _number_list(entry["goal"], f"query {name!r} goal", (2, 3)), expect))
+            raise InvalidInput(f"query {n}: the name {quote(name)} is used twice")
+        expect = _expect(entry.get("expect"), f"query {quote(name)}")
+        out.append(Query(name, _number_list(entry["start"], f"query {quote(name)} start", (3,)),
+                         _number_list(entry["goal"], f"query {quote(name)} goal", (2, 3)), expect))
     return tuple(out)
 
 
@@ -271,12 +270,24 @@ def _route_goals(data: dict) -> tuple:
     if raw is None:
         return ()
     if not isinstance(raw, list):
-        raise InvalidInput(f"goals must be a list of [x, y] or [x, y, theta], got {raw!r}")
+        raise InvalidInput(f"goals must be a list of [x, y] or [x, y, theta], got {quote(raw)}")
     return tuple(_number_list(g, f"goals[{n}]", (2, 3)) for n, g in enumerate(raw))
 
 
-def scenario_from_dict(data: dict, base: Path = Path("."), source: Path | None = None) -> Scenario:
+def scenario_from_dict(data: dict, base: Path = Path("."), source: Path | None = None,
+                       max_map_cells: int = DEFAULT_MAX_CELLS) -> Scenario:
     """Build a scenario from parsed YAML; see the module docstring for keys.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed YAML.
+    base : pathlib.Path
+        Directory that relative map paths are relative to.
+    source : pathlib.Path, optional
+        The scenario file.
+    max_map_cells : int
+        Largest occupancy or mask image accepted [cells] (the node's ``max_map_cells``).
 
     Raises
     ------
@@ -287,10 +298,10 @@ def scenario_from_dict(data: dict, base: Path = Path("."), source: Path | None =
         raise InvalidInput("a scenario must be a YAML mapping")
     unknown = set(data) - _TOP_KEYS
     if unknown:
-        raise InvalidInput(f"unknown scenario keys: {', '.join(sorted(unknown))}")
+        raise InvalidInput(f"unknown scenario keys: {clip(', '.join(sorted(map(str, unknown))))}")
     for key in ("start", "goal"):
         if key not in data:
-            raise InvalidInput(f"scenario is missing {key!r}")
+            raise InvalidInput(f"scenario is missing {quote(key)}")
     name = str(data.get("name", source.stem if source else "scenario"))
     vehicle = VehicleParams(**_fields_from(data.get("vehicle"), VehicleParams, "vehicle"))
     planner = _fields_from(data.get("planner"), PlannerSettings, "planner")
@@ -305,40 +316,64 @@ def scenario_from_dict(data: dict, base: Path = Path("."), source: Path | None =
     regions = []
     for n, entry in enumerate(terrain_raw):
         if not isinstance(entry, dict) or "polygon" not in entry or "cost" not in entry:
-            raise InvalidInput(f"terrain {n} must be {{cost, polygon, label}}, got {entry!r}")
+            raise InvalidInput(f"terrain {n} must be {{cost, polygon, label}}, got {quote(entry)}")
         label = str(entry.get("label", f"terrain {n}"))
         try:
             cost = float(entry["cost"])
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             raise InvalidInput(f"terrain {n} ({label}): cost must be a number") from None
         regions.append(TerrainRegion(make_polygon(entry["polygon"], f"terrain {n} ({label})"), cost, label))
-    mask = load_cost_mask(data["terrain_mask"], base) if data.get("terrain_mask") else None
+    # The cheap checks first: a bad pose fails before any map is read.
+    start = _number_list(data["start"], "start", (3,))
+    goal = _number_list(data["goal"], "goal", (2, 3))
+    queries = _queries(data, start, goal)
+    route_goals = _route_goals(data)
+    mask = load_cost_mask(data["terrain_mask"], base, max_map_cells) if data.get("terrain_mask") else None
     default_cost = data.get("default_cost", 1.0)
-    if not isinstance(default_cost, (int, float)):
-        raise InvalidInput(f"default_cost must be a number, got {default_cost!r}")
-    terrain = TerrainModel(regions, mask, float(default_cost))
-    occupancy = load_occupancy(data["occupancy"], base) if data.get("occupancy") else None
+    try:
+        if not isinstance(default_cost, (int, float)):
+            raise TypeError
+        default_cost = float(default_cost)
+    except (TypeError, OverflowError):
+        raise InvalidInput(f"default_cost must be a number, got {quote(default_cost)}") from None
+    terrain = TerrainModel(regions, mask, default_cost)
+    occupancy = load_occupancy(data["occupancy"], base, max_map_cells) if data.get("occupancy") else None
     map_opts = data.get("map") or {}
     if not isinstance(map_opts, dict) or set(map_opts) - _MAP_KEYS:
-        raise InvalidInput(f"map options must be a mapping of {', '.join(sorted(_MAP_KEYS))}, got {map_opts!r}")
+        raise InvalidInput(f"map options must be a mapping of {', '.join(sorted(_MAP_KEYS))}, "
+                           f"got {quote(map_opts)}")
     bounds = _number_list(data["bounds"], "bounds", (4,)) if data.get("bounds") is not None else None
     if bounds is None and occupancy is None:
         raise InvalidInput("scenario needs bounds (or an occupancy map whose extent is the world)")
     world = World(bounds, obstacles, occupancy, terrain=terrain, **map_opts)
-    start = _number_list(data["start"], "start", (3,))
-    goal = _number_list(data["goal"], "goal", (2, 3))
-    queries = _queries(data, start, goal)
     return Scenario(name, world, start, goal, settings, data, obstacles_raw, terrain_raw, source, queries,
-                    _route_goals(data))
+                    route_goals)
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Load and validate a scenario YAML file."""
+def load_scenario(path: str | Path, max_map_cells: int = DEFAULT_MAX_CELLS) -> Scenario:
+    """Load and validate a scenario YAML file.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file, read by :func:`.maps.read_yaml` (UTF-8, size and alias
+        expansion bounded).
+    max_map_cells : int
+        Largest occupancy or mask image accepted [cells] (the node's ``max_map_cells``).
+
+    Raises
+    ------
+    InvalidInput
+        One line naming the file and the problem; building a world that
+        needs more memory than there is (a MemoryError) is reported so too.
+    """
     path = Path(path)
+    data = read_yaml(path, "scenario")
     try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise InvalidInput(f"cannot read scenario {path}: {exc}") from None
-    except yaml.YAMLError as exc:
-        raise InvalidInput(f"scenario {path} is not valid YAML: {exc}") from None
-    return scenario_from_dict(data, path.parent, path)
+        return scenario_from_dict(data, path.parent, path, max_map_cells)
+    except InvalidInput as exc:
+        raise InvalidInput(f"{path}: {exc}") from None
+    except MemoryError:
+        # The input's size did it (a huge map, a huge inflation_radius): an input error, not a crash.
+        raise InvalidInput(f"{path}: loading it needs more memory than there is (its maps' size, "
+                           "map.inflation_radius)") from None
