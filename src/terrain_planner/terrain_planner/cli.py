@@ -24,7 +24,7 @@ import math
 import sys
 from pathlib import Path
 
-from .errors import InvalidInput, PlannerError
+from .errors import InvalidInput, PlannerError, UnexpectedError
 from .heuristics import HEURISTICS
 from .maps import one_line
 from .parameters import DEFAULT_MAX_CELLS
@@ -110,7 +110,7 @@ def cmd_route(scenario: Scenario, args) -> int:
     except PlannerError as exc:
         error = exc
     except Exception as exc:  # noqa: BLE001 - reported with its type, exit 1, never a traceback
-        error = UnexpectedFailure(exc, "planning the route")
+        error = UnexpectedError("planning the route", exc)
     if args.json:
         print(json.dumps(route_json(route, scenario, error)))
         return 0 if route is not None else (2 if isinstance(error, InvalidInput) else 1)
@@ -174,16 +174,6 @@ def _apply_overrides(scenario: Scenario, args) -> Scenario:
 MAX_PRINTED = 1000
 
 
-class UnexpectedFailure(PlannerError):
-    """An exception nobody raised on purpose, as one line with its type (INVALID_INPUT, as the node says)."""
-
-    status = "INVALID_INPUT"
-
-    def __init__(self, error: BaseException, stage: str) -> None:
-        reason = str(error) or ("out of memory" if isinstance(error, MemoryError) else "no message")
-        super().__init__(f"unexpected {type(error).__name__} while {stage}: {one_line(reason, MAX_PRINTED)}")
-
-
 def _refuse(args, prefix: str, message, status: str = InvalidInput.status, code: int = 2) -> int:
     """Report a failure outside planning: ``prefix message`` on one line on stderr, or one JSON object
     (``message`` alone) with ``--json``; returns the exit code."""
@@ -203,7 +193,7 @@ def cmd_plan(args) -> int:
     except InvalidInput as exc:
         return _refuse(args, "invalid scenario: ", exc)
     except Exception as exc:  # noqa: BLE001 - no traceback for any input; the file caused it, so exit 2
-        return _refuse(args, "invalid scenario: ", f"{args.scenario}: {UnexpectedFailure(exc, 'loading it')}")
+        return _refuse(args, "invalid scenario: ", f"{args.scenario}: {UnexpectedError('loading it', exc)}")
     if args.route or args.optimize_order:
         if args.plot:
             print("invalid arguments: --plot draws one plan, not a route", file=sys.stderr)
@@ -215,7 +205,7 @@ def cmd_plan(args) -> int:
     except PlannerError as exc:
         error = exc
     except Exception as exc:  # noqa: BLE001 - reported with its type, exit 1, never a traceback
-        error = UnexpectedFailure(exc, "planning")
+        error = UnexpectedError("planning", exc)
     if args.plot:
         from .plotting import plot_plan
         half = result.goal_half_width if result is not None else scenario.settings.goal_half_width()
@@ -375,8 +365,8 @@ def main(argv=None) -> int:
         print("interrupted", file=sys.stderr)
         return 130
     except Exception as exc:  # noqa: BLE001 - e.g. a --plot file that cannot be written: one line, no traceback
-        return _refuse(args, "error: ", UnexpectedFailure(exc, f"running {args.command}"),
-                       UnexpectedFailure.status, 1)
+        return _refuse(args, "error: ", UnexpectedError(f"running {args.command}", exc),
+                       UnexpectedError.status, 1)
 
 
 
