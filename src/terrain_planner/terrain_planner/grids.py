@@ -219,6 +219,44 @@ class CoarseMask:
             else:  # a line, ring or point
                 self._mark_line(part)
 
+    def mark_lines(self, lines, check=None, points_per_check: int = 250_000) -> None:
+        """Mark the cells that an array of shapely lines (or any geometries' outlines) passes through.
+
+        Vectorised over the lines: each is cut into pieces of at most one
+        cell, whose ends mark their cells; growing those marks by one cell
+        covers the cells a piece cuts through between its ends (a piece of at
+        most a cell crosses at most one row and one column boundary).
+
+        Parameters
+        ----------
+        lines : numpy.ndarray
+            Line geometries (LineString, LinearRing, their multi-parts).
+        check : callable, optional
+            Called between batches of about ``points_per_check`` points;
+            raises to stop.
+        """
+        import shapely
+        from scipy import ndimage
+
+        lines = np.asarray(lines, dtype=object).reshape(-1)
+        if not lines.size:
+            return
+        # Points each line will have once cut, to batch the work.
+        estimate = np.cumsum(shapely.length(lines) / self.cell + shapely.get_num_coordinates(lines) + 1)
+        hits = np.zeros((self.ny, self.nx), dtype=bool)
+        start = 0
+        while start < len(lines):
+            if check is not None:
+                check()
+            done = estimate[start - 1] if start else 0.0
+            stop = max(start + 1, int(np.searchsorted(estimate, done + points_per_check, side="right")))
+            pts = shapely.get_coordinates(shapely.segmentize(lines[start:stop], self.cell))
+            col = np.clip(cell_indices(pts[:, 0], self.origin[0], self.cell), 0, self.nx - 1)
+            row = np.clip(cell_indices(pts[:, 1], self.origin[1], self.cell), 0, self.ny - 1)
+            hits[row, col] = True
+            start = stop
+        self.marked |= ndimage.maximum_filter(hits.view(np.uint8), size=3, mode="constant").view(bool)
+
     def _mark_line(self, line) -> None:
         """Mark the cells a line passes through (and their neighbours, for corner cuts)."""
         import shapely
