@@ -1,6 +1,6 @@
 """``make soak``: the planner under load and over long runs.
 
-Three parts, each with pass/fail checks; a summary goes to stdout and to
+Four parts, each with pass/fail checks; a summary goes to stdout and to
 ``soak/results/latest.json``, and the exit status is 1 if any check failed.
 
 plans
@@ -70,21 +70,63 @@ action
     every finished goal and its result for ``result_timeout`` (900 s; the node
     sets none), which may account for it; that is not yet confirmed.
 
+hostile
+    Issue 22's hostile inputs replayed one at a time against one ``planner_node``
+    process (budget ``max_planning_time`` 2 s) on a 16 x 10 m map at 0.05 m with
+    a wall block and a 0.5 m terrain cost grid whose mud band (cost 10) the good
+    path goes round: maps with bad lengths, NaN / infinite / 1e20 origins,
+    rotated or non-unit origins, 30000^2 and 2^32-1 declared sizes, resolution 0
+    or NaN, cell values of 101; terrain layers with region, grid and default
+    costs of 1e7, 1e-44, NaN and 0, bad polygons, a 30000^2 declared grid,
+    20,000 triangles; a 1 x 1 m mask at 0.05 m in a corner of the 0.5 m terrain
+    grid (the mud must stay: the path's cost at least 95 % of the warm-up's), a
+    10 x 10 mask of 1e-5 m cells with one impassable cell on a 10 x 4 m map;
+    NaN, infinite, 1e308, non-unit and other-frame poses on goal_pose,
+    start_pose, initialpose and compute_path_to_pose, goals inside the wall and
+    outside the map; parameters the node must refuse; inflation_radius 4 and 8 m
+    on a 30 x 30 m map at 0.05 m (refused, or a bounded outcome), then failing
+    goals with it and after it is set back.  Then seeded random mutations
+    (``--hostile-count``, ``--hostile-seconds``, ``--hostile-seed``) of those
+    messages and of the good ones: flipped cell and cost values, scaled or
+    extreme origins and resolutions, changed sizes, truncated or extended
+    arrays, extreme positions and quaternions, other frames.  After each case
+    every input it changed is sent again as it was, and a good goal follows.
+    Checks: every topic message and action goal gets exactly one
+    ``planner_status`` (an action goal one result, its status among them), a
+    parameter set none; inputs to refuse get one INVALID_INPUT refusal (the
+    node's "<topic> rejected" prefix; parameters: refused by the service);
+    failing goals fail and every good goal plans SUCCESS (so a refused input
+    kept the previous one); every planned request's ``plan`` (same stamp) is
+    empty on failure and ends at the goal on SUCCESS; no stale path (after each
+    step the latched plan is the last planned request's, and a goal with no
+    status leaves no old path); status messages under 1,000 characters, no
+    number of more than 20 significant digits, a reason, never "unexpected";
+    no request CANCELED; each step answered within the budget + 1 s of the
+    node's CPU time (send to status: on a busy machine wall time says
+    little); ``get_parameters`` answered within 1 s during every step; node
+    RSS (sampled every 10 ms) within its idle figure after the warm-up + 300
+    MB, and above + 1.5 GB the soak kills the node (the machine is shared) and
+    the part ends there; at the end, with the good inputs back, the warm-up
+    goal plans SUCCESS with a valid path; a clean exit without a traceback.
+
 Run ``python soak/run.py --help`` for options (shorter runs while developing).
 """
 
 from __future__ import annotations
 
 import argparse
+import array
 import ctypes
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
 import time
 import traceback
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -110,7 +152,7 @@ NODE_ALLOCATOR_ENV = {        # --node-allocator malloc: RSS follows live memory
 }
 IDLE_SETTLE = 0.5             # [s] idle before the RSS samples
 IDLE_SAMPLES, IDLE_GAP = 5, 0.2
-PARTS = ("plans", "spam", "action")
+PARTS = ("plans", "spam", "action", "hostile")
 
 
 def trim_heap() -> None:
@@ -325,15 +367,18 @@ def _planner_exe() -> str:
     return str(path)
 
 
-def _launch_node(ns: str, node_log: Path, node_allocator: str) -> subprocess.Popen:
-    """The planner_node executable in its own process under namespace ``ns``, logging to ``node_log``."""
+def _launch_node(ns: str, node_log: Path, node_allocator: str,
+                 overrides: tuple = ("max_planning_time:=60.0",)) -> subprocess.Popen:
+    """The planner_node executable in its own process under namespace ``ns``, logging to ``node_log``,
+    with config/txt1.yaml and the ``name:=value`` parameter ``overrides``."""
     node_log.parent.mkdir(parents=True, exist_ok=True)
     node_env = {k: v for k, v in os.environ.items() if k not in ("PYTHONMALLOC", "MALLOC_MMAP_THRESHOLD_")}
     node_env.update(NODE_ALLOCATOR_ENV[node_allocator], RCUTILS_LOGGING_BUFFERED_STREAM="0")
+    params = [arg for o in overrides for arg in ("-p", o)]
     with open(node_log, "w") as f:
         return subprocess.Popen(
-            [_planner_exe(), "--ros-args", "--params-file", str(ROOT / "config" / "txt1.yaml"),
-             "-p", "max_planning_time:=60.0", "-r", f"__ns:={ns}"],
+            [_planner_exe(), "--ros-args", "--params-file", str(ROOT / "config" / "txt1.yaml"), *params,
+             "-r", f"__ns:={ns}"],
             stdout=f, stderr=subprocess.STDOUT, env=node_env)
 
 
@@ -783,6 +828,879 @@ def run_action(seconds: float, rate: float, log, log_dir: Path, node_allocator: 
     return out
 
 
+# --------------------------------------------------------------------------- part 4: hostile inputs
+
+
+HOSTILE_SIZE = (16.0, 10.0)              # [m] the baseline map, at HOSTILE_RES
+HOSTILE_RES = 0.05                       # [m/cell]
+HOSTILE_START = (1.5, 2.0, 0.0)          # [m, m, rad]
+HOSTILE_GOAL = (14.5, 2.0)               # [m] beyond the mud band: the cheap way goes round it
+HOSTILE_WALL = (12.0, 6.0, 13.0, 9.5)    # [m] an occupied block of the baseline map (goals inside it)
+HOSTILE_MUD = (7.0, 0.0, 9.0, 7.0)       # [m] terrain grid cells of cost HOSTILE_MUD_COST; open above y = 7 m
+HOSTILE_MUD_COST = 10.0
+HOSTILE_TERRAIN_RES = 0.5                # [m/cell] the terrain layer's cost grid
+HOSTILE_BUDGET = 2.0                     # [s] the node's max_planning_time in this part
+HOSTILE_MARGIN = 1.0                     # [s] of node CPU a step may take past the budget (reading a large
+                                         # message on arrival, e.g. 0.5 s for 20,000 triangles, is outside it)
+HOSTILE_RSS_LIMIT = 300 * 1024           # [kB] node RSS above its idle figure after the warm-up (judged)
+HOSTILE_RSS_GUARD = 1536 * 1024          # [kB] above the idle figure the soak kills the node (a shared machine)
+HOSTILE_STEP_TIMEOUT = 40.0              # [s] wall time a step waits for its answers
+HOSTILE_QUIET = 0.2                      # [s] after a step's answers, for a late extra one
+HOSTILE_TRIANGLES = 20_000               # regions of the many-triangles terrain layer
+STATUS_MESSAGE_LIMIT = 1000              # [characters] of a planner_status message
+STATUS_DIGITS_LIMIT = 20                 # significant digits of one number in a status message
+GOAL_REACHED = 0.46                      # [m] a path's end from its goal (level 1's half cell: 0.449 m)
+MUD_KEPT = 0.95                          # a path with the corner mask costs >= this share of the cost without it
+#: Inputs a step may leave changed, in the order they are restored: the mask before the map, so that
+#: a fine mask sent with a small map is gone before the large map comes back.
+LAYERS = ("terrain_mask", "terrain", "map", "start")
+_NUMBER = re.compile(r"\d[\d.]*")
+
+
+@dataclass
+class HostileStep:
+    """One message (or parameter set) sent to the node, and what it must get.
+
+    ``kind``: map | terrain | terrain_mask | start_pose | initialpose | goal_pose | action | param
+    (``msg`` is then a (name, value) pair).  ``expect``: refuse (one INVALID_INPUT refusal; a
+    parameter: refused by the service), failure (one status, not SUCCESS), success (SUCCESS, path to
+    ``target``), accepted (one status that is not a refusal; a parameter: accepted), bounded (a
+    refusal or any answer within the limits), any.  ``target``: the (x, y) [m] a goal aims at.
+    ``mud``: the path's cost is compared with the warm-up's (the terrain kept under a mask).
+    """
+
+    label: str
+    kind: str
+    msg: object
+    expect: str = "any"
+    target: tuple | None = None
+    mud: bool = False
+
+
+def _grid_msg(data: np.ndarray, res: float, origin=(0.0, 0.0)):
+    from terrain_planner.ros.conversions import occupancy_to_msg
+
+    h, w = data.shape
+    return occupancy_to_msg(OccupancyGrid(data.astype(np.int8), GridGeometry(w, h, res, origin)), "map")
+
+
+def _blocks(size, res, blocks) -> np.ndarray:
+    data = np.zeros((int(round(size[1] / res)), int(round(size[0] / res))), dtype=np.int8)
+    for x0, y0, x1, y1 in blocks:
+        data[int(round(y0 / res)):int(round(y1 / res)), int(round(x0 / res)):int(round(x1 / res))] = 100
+    return data
+
+
+def hostile_baseline() -> dict:
+    """The good inputs every hostile step is measured against, and restored to: the map (its
+    occupancy and geometry for the validator), the terrain layer (mud band in a 0.5 m cost grid),
+    a neutral mask and the start.
+
+    The neutral mask is one 0.5 m cell of value 0 (cost 1) in the far corner, where the terrain
+    costs 1 too: sending it replaces any other mask, and it covers no other terrain cell (a mask
+    over the whole grid would lift every cell below cost 1 to 1 under the highest-cost rule)."""
+    from terrain_planner.ros.conversions import pose_stamped, terrain_to_msg
+
+    occ = _blocks(HOSTILE_SIZE, HOSTILE_RES, [HOSTILE_WALL])
+    geometry = GridGeometry(occ.shape[1], occ.shape[0], HOSTILE_RES)
+    r = HOSTILE_TERRAIN_RES
+    costs = np.ones((int(HOSTILE_SIZE[1] / r), int(HOSTILE_SIZE[0] / r)))
+    x0, y0, x1, y1 = HOSTILE_MUD
+    costs[int(y0 / r):int(y1 / r), int(x0 / r):int(x1 / r)] = HOSTILE_MUD_COST
+    terrain_geometry = GridGeometry(costs.shape[1], costs.shape[0], r)
+    return {"occ": occ, "geometry": geometry,
+            "map": _grid_msg(occ, HOSTILE_RES),
+            "terrain": terrain_to_msg([], 1.0, CostGrid(costs, terrain_geometry), "map"),
+            "terrain_mask": _grid_msg(np.zeros((1, 1), dtype=np.int8), r, (HOSTILE_SIZE[0] - r, HOSTILE_SIZE[1] - r)),
+            "start": pose_stamped(*HOSTILE_START, "map")}
+
+
+def _pose(x, y, yaw=0.0, q=None, frame="map", cls=None):
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+    from terrain_planner.ros.conversions import pose_stamped
+
+    ps = pose_stamped(x, y, yaw, frame)
+    pose = ps.pose
+    if q is not None:
+        pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = q
+    if cls is PoseWithCovarianceStamped:
+        msg = PoseWithCovarianceStamped()
+        msg.header = ps.header
+        msg.pose.pose = pose
+        return msg
+    return ps
+
+
+def _action_goal(goal, start=HOSTILE_START, goal_q=None):
+    from terrain_planner_msgs.action import ComputePathToPose
+
+    return ComputePathToPose.Goal(goal=_pose(goal[0], goal[1], q=goal_q), start=_pose(*start), use_start=True)
+
+
+def hostile_cases(base: dict) -> list[tuple[str, list[HostileStep]]]:
+    """Issue 22's hostile inputs, each a named list of steps (after each the runner restores what
+    was accepted and sends a good goal)."""
+    import copy
+
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+    from terrain_planner.ros.conversions import terrain_to_msg
+
+    nan, inf = math.nan, math.inf
+    S = HostileStep
+    cases: list[tuple[str, list[HostileStep]]] = []
+
+    def edited(name, fn):
+        msg = copy.deepcopy(base[name] if isinstance(name, str) else name)
+        fn(msg)
+        return msg
+
+    def origin_q(q):
+        def fn(m):
+            o = m.info.origin.orientation
+            o.x, o.y, o.z, o.w = q
+        return fn
+
+    def setattrs(path, value):
+        def fn(m):
+            obj = m
+            *parents, last = path.split(".")
+            for p in parents:
+                obj = getattr(obj, p)
+            setattr(obj, last, value)
+        return fn
+
+    def short_data(m):
+        m.data = m.data[:-1]
+
+    def long_data(m):
+        m.data = m.data + array.array("b", [0] * 10)
+
+    def cell_101(m):
+        m.data[5] = 101
+
+    # Maps: bad lengths, NaN origins, rotations, huge declared sizes, origin 1e20.
+    for label, fn in (("data one value short", short_data), ("data 10 values too many", long_data),
+                      ("origin x NaN", setattrs("info.origin.position.x", nan)),
+                      ("origin y inf", setattrs("info.origin.position.y", inf)),
+                      ("origin rotated 0.3 rad", origin_q((0.0, 0.0, math.sin(0.15), math.cos(0.15)))),
+                      ("origin quaternion not unit (norm 2)", origin_q((0.0, 0.0, 0.0, 2.0))),
+                      ("declares 30000 x 30000 cells", lambda m: (setattrs("info.width", 30000)(m),
+                                                                  setattrs("info.height", 30000)(m))),
+                      ("declares 2^32-1 x 1 cells", lambda m: (setattrs("info.width", 2 ** 32 - 1)(m),
+                                                               setattrs("info.height", 1)(m))),
+                      ("resolution 0", setattrs("info.resolution", 0.0)),
+                      ("resolution NaN", setattrs("info.resolution", nan)),
+                      ("origin x 1e20", setattrs("info.origin.position.x", 1e20)),
+                      ("origin -1e20, -1e20", lambda m: (setattrs("info.origin.position.x", -1e20)(m),
+                                                         setattrs("info.origin.position.y", -1e20)(m))),
+                      ("a cell of value 101", cell_101)):
+        cases.append((f"map: {label}", [S(f"map: {label}", "map", edited("map", fn), "refuse")]))
+
+    # Terrain layers: costs 1e7, 1e-44 and NaN (regions, grid cells, default), a bad polygon, a huge
+    # declared grid, many triangles.
+    def with_region(cost, points=((3.0, 7.5), (5.0, 7.5), (5.0, 9.5), (3.0, 9.5))):
+        def fn(m):
+            m.regions = terrain_to_msg([(list(points), cost, "hostile")]).regions
+        return fn
+
+    def grid_cell(value):
+        def fn(m):
+            m.costs[3] = value
+        return fn
+
+    for label, fn in (("a region of cost 1e7", with_region(1e7)), ("a region of cost 1e-44", with_region(1e-44)),
+                      ("a region of cost NaN", with_region(nan)), ("a region of cost 0", with_region(0.0)),
+                      ("a grid cell of cost 1e7", grid_cell(1e7)), ("a grid cell of cost 1e-44", grid_cell(1e-44)),
+                      ("a grid cell of cost NaN", grid_cell(nan)),
+                      ("default_cost 1e7", setattrs("default_cost", 1e7)),
+                      ("a self-intersecting region", with_region(2.0, ((3, 7), (5, 9), (5, 7), (3, 9)))),
+                      ("a region of 2 points", with_region(2.0, ((3, 7), (5, 9)))),
+                      ("a cost grid declaring 30000 x 30000 cells",
+                       lambda m: (setattrs("info.width", 30000)(m), setattrs("info.height", 30000)(m))),
+                      ("cost grid origin NaN", setattrs("info.origin.position.x", nan))):
+        cases.append((f"terrain: {label}", [S(f"terrain: {label}", "terrain", edited("terrain", fn), "refuse")]))
+    rng = np.random.default_rng(22)
+    corners = rng.uniform((0.5, 0.5), (HOSTILE_SIZE[0] - 0.5, HOSTILE_SIZE[1] - 0.5), (HOSTILE_TRIANGLES, 2))
+    triangles = [([(x, y), (x + 0.15, y), (x, y + 0.15)], 1.5, "") for x, y in corners]
+    many = copy.deepcopy(base["terrain"])
+    many.regions = terrain_to_msg(triangles).regions
+    cases.append((f"terrain: {HOSTILE_TRIANGLES} triangles",
+                  [S(f"terrain: {HOSTILE_TRIANGLES} triangles", "terrain", many, "bounded"),
+                   S("goal_pose: good, over the triangles", "goal_pose", _pose(*HOSTILE_GOAL), "bounded",
+                     HOSTILE_GOAL)]))
+
+    # Masks: a small fine mask in a corner of the coarse terrain grid (the mud must stay); a tiny
+    # mask of 1e-5 m cells with one impassable cell on a 10 x 4 m map; bad geometry.
+    corner = _grid_msg(np.full((20, 20), 50, dtype=np.int8), 0.05, (15.0, 9.0))   # speed limit 50 %: cost 2
+    cases.append(("terrain_mask: 1 x 1 m at 0.05 m in a corner of the 0.5 m terrain grid",
+                  [S("terrain_mask: corner 1 x 1 m at 0.05 m", "terrain_mask", corner, "accepted"),
+                   S("goal_pose: beyond the mud (its cost kept?)", "goal_pose", _pose(*HOSTILE_GOAL), "success",
+                     HOSTILE_GOAL, mud=True)]))
+    tiny = np.zeros((10, 10), dtype=np.int8)
+    tiny[4, 4] = 100
+    cases.append(("terrain_mask: 10 x 10 cells of 1e-5 m, one impassable, on a 10 x 4 m map",
+                  [S("map: 10 x 4 m", "map", _grid_msg(np.zeros((80, 200), dtype=np.int8), 0.05), "accepted"),
+                   S("goal_pose: (8.5, 2) on the 10 x 4 m map", "goal_pose", _pose(8.5, 2.0), "success", (8.5, 2.0)),
+                   S("terrain_mask: 10 x 10 cells of 1e-5 m", "terrain_mask", _grid_msg(tiny, 1e-5, (5.0, 2.0)),
+                     "bounded")]))
+    for label, fn in (("origin NaN", setattrs("info.origin.position.x", nan)), ("data one value short", short_data),
+                      ("a cell of value 101", cell_101)):
+        cases.append((f"terrain_mask: {label}",
+                      [S(f"terrain_mask: {label}", "terrain_mask", edited(corner, fn), "refuse")]))
+
+    # Poses: NaN, 1e308, non-unit quaternions, another frame; goals inside the wall and outside the map.
+    wall = ((HOSTILE_WALL[0] + HOSTILE_WALL[2]) / 2, (HOSTILE_WALL[1] + HOSTILE_WALL[3]) / 2)
+    for label, msg, expect in (("x NaN", _pose(nan, 5.0), "refuse"), ("y inf", _pose(5.0, inf), "refuse"),
+                               ("x 1e308", _pose(1e308, 5.0), "failure"),
+                               ("x -1e308, y 1e308", _pose(-1e308, 1e308), "failure"),
+                               ("quaternion of norm 2", _pose(5.0, 5.0, q=(0.0, 0.0, 0.0, 2.0)), "refuse"),
+                               ("quaternion 0", _pose(5.0, 5.0, q=(0.0, 0.0, 0.0, 0.0)), "refuse"),
+                               ("quaternion NaN", _pose(5.0, 5.0, q=(nan, 0.0, 0.0, 1.0)), "refuse"),
+                               ("frame odom", _pose(5.0, 5.0, frame="odom"), "refuse"),
+                               ("inside the wall", _pose(*wall), "failure"),
+                               ("outside the map (100, 100)", _pose(100.0, 100.0), "failure"),
+                               ("outside the map (-3, 5)", _pose(-3.0, 5.0), "failure")):
+        target = (msg.pose.position.x, msg.pose.position.y)
+        cases.append((f"goal_pose: {label}", [S(f"goal_pose: {label}", "goal_pose", msg, expect, target)]))
+    for label, msg, expect in (("x NaN", _pose(nan, 2.0), "refuse"), ("x 1e308", _pose(1e308, 2.0), "failure"),
+                               ("quaternion of norm 0.5", _pose(1.5, 2.0, q=(0.0, 0.0, 0.0, 0.5)), "refuse"),
+                               ("inside the wall", _pose(*wall), "failure"),
+                               ("outside the map (-5, -5)", _pose(-5.0, -5.0), "failure")):
+        cases.append((f"start_pose: {label}", [S(f"start_pose: {label}", "start_pose", msg, expect)]))
+    cases.append(("initialpose: y NaN", [S("initialpose: y NaN", "initialpose",
+                                           _pose(1.5, nan, cls=PoseWithCovarianceStamped), "refuse")]))
+
+    # Action goals of the same kinds.
+    for label, msg, expect, target in (
+            ("good", _action_goal(HOSTILE_GOAL), "success", HOSTILE_GOAL),
+            ("goal x NaN", _action_goal((nan, 5.0)), "refuse", None),
+            ("goal inside the wall", _action_goal(wall), "failure", wall),
+            ("goal outside the map (40, 5)", _action_goal((40.0, 5.0)), "failure", (40.0, 5.0)),
+            ("start x 1e308", _action_goal(HOSTILE_GOAL, (1e308, 2.0, 0.0)), "failure", HOSTILE_GOAL),
+            ("goal quaternion of norm 3", _action_goal(HOSTILE_GOAL, goal_q=(0.0, 0.0, 0.0, 3.0)), "refuse", None)):
+        cases.append((f"compute_path_to_pose: {label}",
+                      [S(f"compute_path_to_pose: {label}", "action", msg, expect, target)]))
+
+    # Parameters the node must refuse (the service says so; no status).
+    for name, value in (("heuristic", "bogus"), ("max_resolution", 1000), ("occupied_threshold", 0),
+                        ("inflation_radius", -1.0), ("max_planning_time", -1.0), ("motion_model", "")):
+        cases.append((f"param: {name} = {value!r}", [S(f"param: {name} = {value!r}", "param", (name, value),
+                                                      "refuse")]))
+
+    # Large inflations on a 30 x 30 m map at 0.05 m (a refusal or a bounded outcome), then goals that
+    # fail (inside a wall, outside the map) with it and after it is set back.
+    big = _blocks((30.0, 30.0), 0.05, [(20.0, 10.0, 21.0, 20.0)])
+    for radius in (4.0, 8.0):
+        cases.append((f"inflation_radius {radius} on a 30 x 30 m map at 0.05 m", [
+            S("map: 30 x 30 m at 0.05 m", "map", _grid_msg(big, 0.05), "accepted"),
+            S(f"param: inflation_radius = {radius}", "param", ("inflation_radius", radius), "bounded"),
+            S("goal_pose: (25, 25) on the 30 x 30 m map", "goal_pose", _pose(25.0, 25.0), "bounded", (25.0, 25.0)),
+            S("goal_pose: inside the 30 x 30 m map's wall", "goal_pose", _pose(20.5, 15.0), "failure", (20.5, 15.0)),
+            S("goal_pose: outside the 30 x 30 m map", "goal_pose", _pose(35.0, 5.0), "failure", (35.0, 5.0)),
+            S("param: inflation_radius = 0.0", "param", ("inflation_radius", 0.0), "accepted"),
+            S("goal_pose: inside the wall again", "goal_pose", _pose(20.5, 15.0), "failure", (20.5, 15.0)),
+            S("goal_pose: outside again", "goal_pose", _pose(35.0, 5.0), "failure", (35.0, 5.0))]))
+    return cases
+
+
+# Values a mutation writes: each is either refused by a check or an extreme the node must survive.
+_MUT_FLOATS = (math.nan, math.inf, -math.inf, 0.0, -1.0, 1e-44, 1e-6, 1e6, 1e7, 1e20, 3.0e38, 1e308)
+_MUT_SCALES = (1e-3, 0.1, 0.5, 2.0, 10.0, 1e3)
+_MUT_CELLS = (-128, -2, -1, 0, 50, 99, 100, 101, 127)
+_MUT_SIZES = (0, 1, 2, 30000, 2 ** 32 - 1)
+
+
+def _set_float(obj, field: str, value: float) -> bool:
+    """Set a float field; a value the field's type refuses (a float32 beyond its range) is skipped."""
+    try:
+        setattr(obj, field, float(value))
+        return True
+    except (AssertionError, ValueError, TypeError, OverflowError):
+        return False
+
+
+def _mutate_info(info, rng, what: str) -> str:
+    op = rng.choice(["origin", "resolution", "size", "orientation"])
+    if op == "origin":
+        axis = str(rng.choice(["x", "y"]))
+        p = info.origin.position
+        if rng.random() < 0.5:
+            value = getattr(p, axis) * float(rng.choice(_MUT_SCALES)) + float(rng.uniform(-20, 20))
+        else:
+            value = float(rng.choice(_MUT_FLOATS)) * float(rng.choice([1, -1]))
+        setattr(p, axis, value)
+        return f"{what}.origin.{axis}={value:.3g}"
+    if op == "resolution":
+        value = info.resolution * float(rng.choice(_MUT_SCALES)) if rng.random() < 0.7 else \
+            float(rng.choice(_MUT_FLOATS))
+        return f"{what}.resolution={value:.3g}" if _set_float(info, "resolution", value) else ""
+    if op == "size":
+        field = str(rng.choice(["width", "height"]))
+        value = int(rng.choice([getattr(info, field) + int(rng.choice([-1, 1])), getattr(info, field) * 2,
+                                int(rng.choice(_MUT_SIZES))]))
+        value = min(max(value, 0), 2 ** 32 - 1)
+        setattr(info, field, value)
+        return f"{what}.{field}={value}"
+    q = rng.normal(size=4) * float(rng.choice([1.0, 1.0, 0.5, 3.0, 0.0]))
+    if rng.random() < 0.4:   # unit, rotated about z only
+        yaw = float(rng.uniform(-np.pi, np.pi))
+        q = np.array([0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)])
+    o = info.origin.orientation
+    o.x, o.y, o.z, o.w = (float(v) for v in q)
+    return f"{what}.orientation=({', '.join(f'{v:.2g}' for v in q)})"
+
+
+def _mutate_array(values, rng, palette, what: str, typecode: str) -> tuple[object, str]:
+    """Flip some values or truncate / extend the array; returns (new array, what was done)."""
+    n = len(values)
+    op = rng.choice(["flip", "flip", "truncate", "extend"]) if n else "extend"
+    if op == "flip":
+        k = int(rng.integers(1, min(n, 50) + 1))
+        idx = rng.choice(n, size=k, replace=False)
+        value = rng.choice(palette)
+        out = array.array(typecode, values)
+        for i in idx:
+            out[int(i)] = value if typecode == "f" else int(value)
+        return out, f"{k} {what} values={value:.3g}"
+    if op == "truncate":
+        keep = int(rng.integers(0, n))
+        return array.array(typecode, values[:keep]), f"{what} truncated to {keep}/{n}"
+    extra = int(rng.integers(1, 100))
+    return array.array(typecode, list(values) + [values[0] if n else 0] * extra), f"{what} +{extra} values"
+
+
+def _mutate_pose(pose, rng, what: str) -> str:
+    op = rng.choice(["position", "position", "orientation"])
+    if op == "position":
+        axis = str(rng.choice(["x", "y"]))
+        value = float(rng.choice(_MUT_FLOATS)) * float(rng.choice([1, -1])) if rng.random() < 0.6 else \
+            float(rng.uniform(-5.0, 25.0))
+        setattr(pose.position, axis, value)
+        return f"{what}.{axis}={value:.3g}"
+    q = rng.normal(size=4) * float(rng.choice([1.0, 0.5, 2.0, 0.0, 1e-3]))
+    if rng.random() < 0.2:
+        q[int(rng.integers(0, 4))] = float(rng.choice([math.nan, math.inf]))
+    o = pose.orientation
+    o.x, o.y, o.z, o.w = (float(v) for v in q)
+    return f"{what}.orientation=({', '.join(f'{v:.2g}' for v in q)})"
+
+
+def mutate(step: HostileStep, rng: np.random.Generator) -> HostileStep:
+    """A copy of ``step`` with 1 to 3 random edits (flipped values, scaled origins and resolutions,
+    truncated or extended arrays, extreme poses and quaternions, another frame); expect ``any``."""
+    import copy
+
+    msg = copy.deepcopy(step.msg)
+    done = []
+    for _ in range(int(rng.integers(1, 4))):
+        r = rng.random()
+        if step.kind in ("map", "terrain_mask"):
+            if r < 0.5:
+                done.append(_mutate_info(msg.info, rng, "info"))
+            else:
+                msg.data, text = _mutate_array(msg.data, rng, _MUT_CELLS, "cell", "b")
+                done.append(text)
+        elif step.kind == "terrain":
+            if r < 0.3:
+                done.append(_mutate_info(msg.info, rng, "info"))
+            elif r < 0.55:
+                msg.costs, text = _mutate_array(msg.costs, rng, _MUT_FLOATS, "cost", "f")
+                done.append(text)
+            elif r < 0.7:
+                value = float(rng.choice(_MUT_FLOATS))
+                if _set_float(msg, "default_cost", value):
+                    done.append(f"default_cost={value:.3g}")
+            elif msg.regions:
+                region = msg.regions[int(rng.integers(0, len(msg.regions)))]
+                if rng.random() < 0.5:
+                    value = float(rng.choice(_MUT_FLOATS))
+                    if _set_float(region, "cost", value):
+                        done.append(f"region cost={value:.3g}")
+                else:
+                    scale = float(rng.choice(_MUT_SCALES + (1e20, math.nan)))
+                    for p in region.polygon.points:
+                        _set_float(p, "x", p.x * scale)
+                    done.append(f"region x*{scale:.3g}")
+            else:
+                from terrain_planner.ros.conversions import terrain_to_msg
+
+                x, y = rng.uniform(0, 14, 2)
+                cost = float(rng.choice(_MUT_FLOATS + (2.0, 5.0)))
+                try:
+                    msg.regions = terrain_to_msg([([(x, y), (x + 2, y), (x + 2, y + 2)], cost, "m")]).regions
+                    done.append(f"a region of cost {cost:.3g}")
+                except (AssertionError, ValueError, OverflowError):
+                    pass
+        elif step.kind in ("start_pose", "goal_pose", "initialpose"):
+            pose = msg.pose.pose if step.kind == "initialpose" else msg.pose
+            if r < 0.85:
+                done.append(_mutate_pose(pose, rng, "pose"))
+            else:
+                msg.header.frame_id = str(rng.choice(["odom", "", "map ", "MAP", "base_link"]))
+                done.append(f"frame {msg.header.frame_id!r}")
+        elif step.kind == "action":
+            if r < 0.45:
+                done.append(_mutate_pose(msg.goal.pose, rng, "goal"))
+            elif r < 0.9:
+                done.append(_mutate_pose(msg.start.pose, rng, "start"))
+            else:
+                msg.goal.header.frame_id = str(rng.choice(["odom", "", "base_link"]))
+                done.append(f"goal frame {msg.goal.header.frame_id!r}")
+    target = step.target
+    if step.kind == "goal_pose":
+        target = (msg.pose.position.x, msg.pose.position.y)
+    elif step.kind == "action":
+        target = (msg.goal.pose.position.x, msg.goal.pose.position.y)
+    label = f"{step.label} | " + ", ".join(d for d in done if d)
+    return HostileStep(label, step.kind, msg, "any", target)
+
+
+def hostile_probes(occ: np.ndarray, rng: np.random.Generator, margin: float = 1.0):
+    """Endless good goals (x, y) [m] on the baseline map, each ``margin`` from walls and edges."""
+    r = int(np.ceil(margin / HOSTILE_RES))
+    while True:
+        x = float(rng.uniform(margin + 0.5, HOSTILE_SIZE[0] - margin - 0.5))
+        y = float(rng.uniform(margin + 0.5, HOSTILE_SIZE[1] - margin - 0.5))
+        c, w = int(x / HOSTILE_RES), int(y / HOSTILE_RES)
+        if not occ[max(0, w - r):w + r + 1, max(0, c - r):c + r + 1].any():
+            yield (x, y)
+
+
+def _cpu_s(pid: int) -> float:
+    """User + system CPU time of a process [s], from /proc/<pid>/stat."""
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _is_refusal(status) -> bool:
+    """A status that refuses an input rather than reports a plan: the node's '<topic> rejected'
+    prefix (its _reject), or NO_MAP."""
+    from terrain_planner_msgs.msg import PlannerStatus
+
+    return status.code == PlannerStatus.NO_MAP or re.match(r"^\S+ (goal )?rejected\b", status.message) is not None
+
+
+def _message_problems(text: str) -> list[str]:
+    """What is wrong with a status message: too long, a number of too many digits, an empty reason."""
+    problems = []
+    if len(text) >= STATUS_MESSAGE_LIMIT:
+        problems.append(f"{len(text)} characters")
+    # Significant digits: a float's repr has at most 17 (plus leading zeros down to 1e-4); 1e308 printed
+    # in full has 309.
+    longest = max((sum(c.isdigit() for c in m.replace(".", "").lstrip("0")) for m in _NUMBER.findall(text)),
+                  default=0)
+    if longest > STATUS_DIGITS_LIMIT:
+        problems.append(f"a number of {longest} digits")
+    if not text.strip() or text.rstrip().endswith(":"):
+        problems.append("no reason")
+    return problems
+
+
+def run_hostile(seconds: float, count: int, seed: int, log, log_dir: Path, node_allocator: str = "malloc") -> dict:
+    """Part 4: issue 22's hostile inputs and seeded random mutations of them, replayed one at a time
+    against one planner_node process, interleaved with good goals."""
+    from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg, Path as PathMsg
+    from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
+    from rcl_interfaces.srv import GetParameters, SetParameters
+    from rclpy.action import ActionClient
+    from rclpy.parameter import Parameter, parameter_value_to_python
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from terrain_planner_msgs.action import ComputePathToPose
+    from terrain_planner_msgs.msg import PlannerStatus, TerrainLayer
+
+    started = time.monotonic()
+    base = hostile_baseline()
+    occ, geometry = base["occ"], base["geometry"]
+    names = {getattr(PlannerStatus, n): n for n in dir(PlannerStatus)
+             if n.isupper() and isinstance(getattr(PlannerStatus, n), int)}
+    ns = f"/soak_hostile_{os.getpid()}"
+    node_log = log_dir / "planner_node_hostile.log"
+    proc = _launch_node(ns, node_log, node_allocator, (f"max_planning_time:={HOSTILE_BUDGET}",))
+    ctx, executor, node = _client_node(ns, "soak_hostile_client")
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    pubs = {"map": node.create_publisher(OccupancyGridMsg, "map", latched),
+            "terrain": node.create_publisher(TerrainLayer, "terrain", latched),
+            "terrain_mask": node.create_publisher(OccupancyGridMsg, "terrain_mask", latched),
+            "start_pose": node.create_publisher(PoseStamped, "start_pose", 10),
+            "initialpose": node.create_publisher(PoseWithCovarianceStamped, "initialpose", 10),
+            "goal_pose": node.create_publisher(PoseStamped, "goal_pose", 10)}
+    statuses: list = []
+    plans: list = []
+    node.create_subscription(PlannerStatus, "planner_status", statuses.append, 1000)
+    node.create_subscription(PathMsg, "plan", plans.append,
+                             QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE,
+                                        durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    get_params = node.create_client(GetParameters, f"{ns}/terrain_planner/get_parameters")
+    set_params = node.create_client(SetParameters, f"{ns}/terrain_planner/set_parameters")
+    action = ActionClient(node, ComputePathToPose, "compute_path_to_pose")
+    rss_peak = {"kb": 0, "step": ""}
+    guard = {"limit_kb": None, "killed": None}
+    current = {"label": "setup"}
+
+    def sample_rss() -> None:
+        if proc.poll() is not None:
+            return
+        try:
+            kb = rss_kb(proc.pid)
+        except (OSError, RuntimeError):
+            return
+        if kb > rss_peak["kb"]:
+            rss_peak.update(kb=kb, step=current["label"])
+        if guard["limit_kb"] is not None and kb > guard["limit_kb"] and guard["killed"] is None:
+            guard["killed"] = f"{kb / 1024:.0f} MB at step {current['label']!r}"
+            proc.kill()
+
+    def spin_until(pred, timeout):
+        deadline = time.monotonic() + timeout
+        while not pred() and time.monotonic() < deadline and proc.poll() is None:
+            executor.spin_once(timeout_sec=0.01)
+            sample_rss()
+        return pred()
+
+    def log_text() -> str:
+        return node_log.read_text() if node_log.exists() else ""
+
+    checks: dict[str, bool] = {}
+    failures: dict[str, list[str]] = {}
+    failure_counts: dict[str, int] = {}
+    NAMES = {   # check key -> the name it is reported under
+        "count": "every request gets exactly one planner_status (every action goal one result)",
+        "refuse": "refused inputs get one INVALID_INPUT refusal each (parameters: refused by the service)",
+        "expect": "goals inside walls / outside the map fail, good goals after hostile ones plan SUCCESS "
+                  "(a refused input keeps the previous one)",
+        "plan": "every failed request publishes an empty plan, every SUCCESS its path to the goal",
+        "stale": "no stale path: after every step the latched plan is the last planned request's",
+        "message": f"status messages: < {STATUS_MESSAGE_LIMIT} characters, no number over {STATUS_DIGITS_LIMIT} "
+                   "digits, a reason",
+        "unexpected": "no status reports an unexpected exception",
+        "time": f"every step answered within the budget + {HOSTILE_MARGIN:.0f} s of node CPU, from sending it to "
+                f"its status (budget {HOSTILE_BUDGET} s)",
+        "params": f"the node answers get_parameters within {RESPONSE_LIMIT:.0f} s during every step",
+        "mud": f"a small fine mask in a corner keeps the coarse terrain grid (path cost >= {MUD_KEPT:.0%} of "
+               "the cost without the mask)",
+        "canceled": "no request is CANCELED (one at a time)",
+    }
+
+    def fail(key: str, detail: str) -> None:
+        failure_counts[key] = failure_counts.get(key, 0) + 1
+        if len(failures.setdefault(key, [])) < 12:
+            failures[key].append(detail[:400])
+
+    out: dict = {"map": f"{geometry.width} x {geometry.height} cells of {HOSTILE_RES} m "
+                        f"({HOSTILE_SIZE[0]:.0f} x {HOSTILE_SIZE[1]:.0f} m)", "budget_s": HOSTILE_BUDGET,
+                 "seed": seed, "mutations_asked": count, "mutation_seconds": seconds, "node_log": str(node_log),
+                 "node_allocator": node_allocator}
+    state = {"goal": None, "last_outcome": None}   # the stored topic goal (x, y); the last planned request
+    records: list[dict] = []
+    worst = {"cpu": (0.0, ""), "wall": (0.0, ""), "planning_time": (0.0, ""), "param": (0.0, "")}
+    codes: dict[str, int] = {}
+    ref_cost = [math.nan]
+    param_baseline: dict = {}
+
+    def answers_expected(step: HostileStep) -> int | None:
+        if step.kind in ("goal_pose", "action"):
+            return 1
+        if step.kind == "param":
+            return 0
+        return 1 if state["goal"] is not None else None   # an accepted update replans the stored goal
+
+    def run_step(step: HostileStep) -> dict:
+        current["label"] = step.label
+        n_status, n_plans = len(statuses), len(plans)
+        rec = {"label": step.label, "kind": step.kind, "expect": step.expect}
+        probe_sent, probe_answered = time.monotonic(), []
+        probe = get_params.call_async(GetParameters.Request(names=["inflation_radius"]))
+        probe.add_done_callback(lambda f: probe_answered.append(time.monotonic()))
+        result_future, handle_future = [None], None
+        expected = answers_expected(step)
+        cpu0, t0 = _cpu_s(proc.pid), time.monotonic()
+        if step.kind == "param":
+            name, value = step.msg
+            future = set_params.call_async(SetParameters.Request(
+                parameters=[Parameter(name, value=value).to_parameter_msg()]))
+            spin_until(future.done, HOSTILE_STEP_TIMEOUT)
+            res = future.result().results[0] if future.done() else None
+            rec["param_ok"] = None if res is None else bool(res.successful)
+            rec["param_reason"] = "" if res is None else res.reason[:200]
+            done = future.done
+        elif step.kind == "action":
+            handle_future = action.send_goal_async(step.msg)
+
+            def done():
+                if not handle_future.done():
+                    return False
+                handle = handle_future.result()
+                if not handle.accepted:
+                    return len(statuses) - n_status >= 1
+                if result_future[0] is None:
+                    result_future[0] = handle.get_result_async()
+                return result_future[0].done() and len(statuses) - n_status >= 1
+        else:
+            pubs[step.kind].publish(step.msg)
+
+            def done():
+                return len(statuses) - n_status >= (expected or 1)
+        # Without a stored goal an accepted update is not replanned (no status): wait for a refusal only.
+        answered = spin_until(done, HOSTILE_STEP_TIMEOUT if expected is not None else 1.0)
+        rec["wall_s"] = time.monotonic() - t0
+        rec["cpu_s"] = _cpu_s(proc.pid) - cpu0 if proc.poll() is None else math.nan
+        rec["answered"] = answered or expected is None
+        spin_until(lambda: False, HOSTILE_QUIET)
+        spin_until(probe.done, RESPONSE_LIMIT - (time.monotonic() - probe_sent))
+        rec["param_latency_s"] = probe_answered[0] - probe_sent if probe_answered else math.inf
+        rec["statuses"] = statuses[n_status:]
+        rec["plans"] = plans[n_plans:]
+        rec["expected"] = expected
+        if step.kind == "action" and result_future[0] is not None and result_future[0].done():
+            rec["result"] = result_future[0].result()
+        elif step.kind == "action" and handle_future is not None and handle_future.done():
+            rec["accepted"] = handle_future.result().accepted
+        judge(step, rec)
+        records.append({k: v for k, v in rec.items() if k not in ("statuses", "plans", "result")}
+                       | {"codes": [names.get(s.code, s.code) for s in rec["statuses"]],
+                          "messages": [s.message[:160] for s in rec["statuses"]]})
+        return rec
+
+    def near(plan, target) -> bool:
+        if not plan.poses or target is None:
+            return False
+        end = plan.poses[-1].pose.position
+        return max(abs(end.x - target[0]), abs(end.y - target[1])) <= GOAL_REACHED
+
+    def judge(step: HostileStep, rec: dict) -> None:
+        got = rec["statuses"]
+        label = step.label
+        for s in got:
+            codes[names.get(s.code, str(s.code))] = codes.get(names.get(s.code, str(s.code)), 0) + 1
+            problems = _message_problems(s.message)
+            if problems:
+                fail("message", f"{label}: {', '.join(problems)}: {s.message[:200]!r}")
+            if "unexpected" in s.message.lower():
+                fail("unexpected", f"{label}: {names.get(s.code)} {s.message[:200]!r}")
+            if s.code == PlannerStatus.CANCELED:
+                fail("canceled", f"{label}: {s.message[:200]!r}")
+            worst["planning_time"] = max(worst["planning_time"], (s.planning_time, label))
+        # One answer per request.
+        expected = rec["expected"]
+        if expected is not None and len(got) != expected:
+            fail("count", f"{label}: {len(got)} planner_status, expected {expected}"
+                          + ("" if rec["answered"] else f" (none within {HOSTILE_STEP_TIMEOUT:.0f} s)"))
+        elif expected is None and len(got) > 1:
+            fail("count", f"{label}: {len(got)} planner_status, expected at most 1")
+        if step.kind == "action":
+            result = rec.get("result")
+            if result is None:
+                fail("count", f"{label}: no action result" + ("" if rec.get("accepted", True) else " (goal rejected)"))
+            elif not any(s.header.stamp == result.result.status.header.stamp for s in got):
+                fail("count", f"{label}: the result's status is not among the planner_status received")
+        # Time and get_parameters.
+        if rec["cpu_s"] > HOSTILE_BUDGET + HOSTILE_MARGIN or not rec["answered"]:
+            fail("time", f"{label}: {rec['cpu_s']:.2f} s of node CPU, {rec['wall_s']:.2f} s wall, status "
+                         f"planning_time {max((s.planning_time for s in got), default=math.nan):.2f} s"
+                         + ("" if rec["answered"] else " (not answered)"))
+        worst["cpu"] = max(worst["cpu"], (rec["cpu_s"], label))
+        worst["wall"] = max(worst["wall"], (rec["wall_s"], label))
+        worst["param"] = max(worst["param"], (rec["param_latency_s"], label))
+        if rec["param_latency_s"] > RESPONSE_LIMIT:
+            fail("params", f"{label}: get_parameters answered after {rec['param_latency_s']:.2f} s")
+        # Classify: refusals, planned requests (each with its plan on the same stamp).
+        refusals = [s for s in got if _is_refusal(s)]
+        planned = [s for s in got if not _is_refusal(s) and s.code != PlannerStatus.CANCELED]
+        target = step.target if step.kind in ("goal_pose", "action") else state["goal"]
+        for s in planned:
+            plan = next((p for p in reversed(plans) if p.header.stamp == s.header.stamp), None)
+            name = names.get(s.code, str(s.code))
+            if plan is None:
+                fail("plan", f"{label}: {name} but no plan with its stamp ({s.message[:120]!r})")
+            elif s.code == PlannerStatus.SUCCESS and not near(plan, target):
+                end = plan.poses[-1].pose.position if plan.poses else None
+                fail("plan", f"{label}: SUCCESS but its plan ({len(plan.poses)} poses) does not end at {target}"
+                             + (f" (ends at ({end.x:.2f}, {end.y:.2f}))" if end else ""))
+            elif s.code != PlannerStatus.SUCCESS and plan.poses:
+                fail("plan", f"{label}: {name} but its plan has {len(plan.poses)} poses")
+            state["last_outcome"] = (s, target, label)
+        if step.kind == "goal_pose" and not refusals:
+            state["goal"] = step.target
+        if step.kind == "action" and planned:
+            state["goal"] = None   # an action goal replaces the stored topic goal
+        # No stale path.
+        last_plan = plans[-1] if plans else None
+        if state["last_outcome"] is not None:
+            s, _, where = state["last_outcome"]
+            if last_plan is None or last_plan.header.stamp != s.header.stamp:
+                fail("stale", f"after {label}: the latched plan ({len(last_plan.poses) if last_plan else 0} poses) "
+                              f"is not the one of the last planned request ({where}: {names.get(s.code)})")
+        if step.kind in ("goal_pose", "action") and not got and not rec["plans"] and last_plan is not None \
+                and last_plan.poses:
+            fail("stale", f"after {label}: no status and no new plan; the latched plan still holds "
+                          f"{len(last_plan.poses)} poses of an earlier request")
+        # What the step expects.
+        one = got[0] if len(got) == 1 else None
+        if step.kind == "param":
+            ok = rec.get("param_ok")
+            if step.expect == "refuse" and ok is not False:
+                fail("refuse", f"{label}: the parameter was accepted")
+            elif step.expect == "accepted" and ok is not True:
+                fail("expect", f"{label}: the parameter was refused: {rec.get('param_reason', '')!r}")
+        elif step.expect == "refuse":
+            if one is None or one.code != PlannerStatus.INVALID_INPUT or not _is_refusal(one):
+                fail("refuse", f"{label}: " + (f"{names.get(one.code)} {one.message[:200]!r}" if one
+                                               else f"{len(got)} statuses"))
+        elif step.expect == "failure":
+            if one is not None and one.code in (PlannerStatus.SUCCESS, PlannerStatus.CANCELED):
+                fail("expect", f"{label}: {names.get(one.code)}, expected a failure")
+        elif step.expect == "accepted":
+            if one is not None and _is_refusal(one):
+                fail("expect", f"{label}: refused: {one.message[:200]!r}")
+        elif step.expect == "success":
+            if one is not None and one.code != PlannerStatus.SUCCESS:
+                fail("expect", f"{label}: {names.get(one.code)} {one.message[:200]!r}")
+            if step.mud and one is not None and one.code == PlannerStatus.SUCCESS:
+                rec["path_cost"] = one.path_cost
+                if not one.path_cost >= MUD_KEPT * ref_cost[0]:
+                    fail("mud", f"{label}: path cost {one.path_cost:.3f} against {ref_cost[0]:.3f} without the "
+                                "mask (the mud is gone)")
+
+    def restore(touched: set) -> None:
+        """Send the baseline of every input a step may have changed (parameters first)."""
+        for name in sorted(t[1] for t in touched if isinstance(t, tuple)):
+            run_step(HostileStep(f"restore {name}", "param", (name, param_baseline[name]), "accepted"))
+        for layer in LAYERS:
+            if layer in touched:
+                kind = "start_pose" if layer == "start" else layer
+                run_step(HostileStep(f"restore {layer}", kind, base[layer], "accepted"))
+
+    probes = hostile_probes(occ, np.random.default_rng(seed + 1))
+    counts = {"cases": 0, "mutations": 0, "steps": 0}
+
+    def play(steps: list[HostileStep]) -> None:
+        touched: set = set()
+        for step in steps:
+            rec = run_step(step)
+            counts["steps"] += 1
+            if step.kind == "param":
+                if rec.get("param_ok"):
+                    touched.add(("param", step.msg[0]))
+                continue
+            layer = "start" if step.kind in ("start_pose", "initialpose") else step.kind
+            if layer in LAYERS and not (rec["statuses"] and all(_is_refusal(s) for s in rec["statuses"])):
+                touched.add(layer)
+            if proc.poll() is not None:
+                return
+        restore(touched)
+        g = next(probes)
+        run_step(HostileStep(f"good goal ({g[0]:.2f}, {g[1]:.2f})", "goal_pose", _pose(g[0], g[1]), "success", g))
+
+    try:
+        if not spin_until(lambda: get_params.service_is_ready() and set_params.service_is_ready()
+                          and action.server_is_ready() and pubs["goal_pose"].get_subscription_count() > 0
+                          and pubs["terrain_mask"].get_subscription_count() > 0, 30.0):
+            raise RuntimeError("planner_node did not come up within 30 s")
+        cases = hostile_cases(base)
+        # The values the parameter steps change, to set them back.
+        asked = sorted({s.msg[0] for _, steps in cases for s in steps if s.kind == "param"})
+        future = get_params.call_async(GetParameters.Request(names=asked))
+        if not spin_until(future.done, 10.0):
+            raise RuntimeError("get_parameters did not answer within 10 s")
+        param_baseline.update({n: parameter_value_to_python(v) for n, v in zip(asked, future.result().values)})
+        for name in ("map", "terrain", "terrain_mask"):
+            pubs[name].publish(base[name])
+        pubs["start_pose"].publish(base["start"])
+        if not spin_until(lambda: all(k in log_text() for k in ("map: ", "terrain: ", "terrain_mask: ",
+                                                                 "start_pose: start")), 30.0):
+            raise RuntimeError(f"the baseline inputs were not all taken within 30 s:\n{log_text()[-1500:]}")
+        # Warm-up: the goal beyond the mud, round it; its cost is the reference of the mask case.
+        warm = run_step(HostileStep("warm-up goal beyond the mud", "goal_pose", _pose(*HOSTILE_GOAL), "success",
+                                    HOSTILE_GOAL))
+        if len(warm["statuses"]) != 1 or warm["statuses"][0].code != PlannerStatus.SUCCESS:
+            raise RuntimeError(f"warm-up plan failed: {[(s.code, s.message) for s in warm['statuses']]}")
+        ref_cost[0] = warm["statuses"][0].path_cost
+        out["warmup"] = {"path_cost": ref_cost[0], "path_length_m": warm["statuses"][0].path_length,
+                         "planning_time_s": warm["statuses"][0].planning_time, "cpu_s": warm["cpu_s"]}
+        # A path straight through the mud would cost 20 more than its length; round it, a little more.
+        checks["the warm-up path goes round the mud (the terrain grid is in use)"] = \
+            ref_cost[0] < warm["statuses"][0].path_length + 1.0
+        spin_until(lambda: False, IDLE_SETTLE)
+        idle = []
+        for i in range(IDLE_SAMPLES):
+            if i:
+                spin_until(lambda: False, IDLE_GAP)
+            idle.append(rss_kb(proc.pid))
+        out["rss_idle_kb"], out["rss_idle_samples_kb"] = float(np.median(idle)), idle
+        guard["limit_kb"] = out["rss_idle_kb"] + HOSTILE_RSS_GUARD
+        rss_peak.update(kb=0, step="")
+        log(f"  hostile: {len(cases)} cases, then up to {count} mutations (seed {seed}) or {seconds:.0f} s")
+        for name, steps in cases:
+            play(steps)
+            counts["cases"] += 1
+            if proc.poll() is not None:
+                raise RuntimeError(f"planner_node exited ({proc.returncode}) during {name!r}")
+        out["cases_seconds"] = time.monotonic() - started
+        log(f"  hostile: {counts['cases']} cases in {out['cases_seconds']:.0f} s, "
+            f"{sum(failure_counts.values())} failures so far; RSS peak {rss_peak['kb'] / 1024:.0f} MB")
+        # Random mutations of the cases' messages and the baseline's (seeded: the same every run).
+        rng = np.random.default_rng(seed)
+        pool = [s for _, steps in cases for s in steps if s.kind != "param" and "triangles" not in s.label
+                and "30 x 30" not in s.label]
+        pool += [HostileStep("baseline map", "map", base["map"]), HostileStep("baseline terrain", "terrain",
+                                                                                 base["terrain"]),
+                 HostileStep("baseline terrain_mask", "terrain_mask", base["terrain_mask"]),
+                 HostileStep("good start", "start_pose", base["start"]),
+                 HostileStep("good goal", "goal_pose", _pose(*HOSTILE_GOAL), target=HOSTILE_GOAL),
+                 HostileStep("good action goal", "action", _action_goal(HOSTILE_GOAL), target=HOSTILE_GOAL)]
+        t_mut = time.monotonic()
+        while counts["mutations"] < count and time.monotonic() - t_mut < seconds:
+            # Half from the good messages (one or more defects in an otherwise good input), half from
+            # the cases' hostile ones.
+            origin = pool[-6:] if rng.random() < 0.5 else pool[:-6]
+            step = mutate(origin[int(rng.integers(0, len(origin)))], rng)
+            counts["mutations"] += 1
+            play([HostileStep(f"mutation {counts['mutations']}: {step.label}", step.kind, step.msg, "any",
+                              step.target)])
+            if proc.poll() is not None:
+                raise RuntimeError(f"planner_node exited ({proc.returncode}) during mutation {counts['mutations']}")
+        out["mutations_seconds"] = time.monotonic() - t_mut
+        # At the end: everything back to the baseline, and the good goal plans as in the warm-up.
+        restore({"map", "terrain", "terrain_mask", "start", ("param", "inflation_radius")})
+        final = run_step(HostileStep("final goal beyond the mud", "goal_pose", _pose(*HOSTILE_GOAL), "success",
+                                     HOSTILE_GOAL, mud=True))
+        s = final["statuses"][-1] if final["statuses"] else None
+        plan = next((p for p in reversed(plans) if s is not None and p.header.stamp == s.header.stamp), None)
+        end_ok = validated = False
+        if s is not None and s.code == PlannerStatus.SUCCESS and plan is not None and plan.poses:
+            end_ok, validated, out["final_plan_violations"] = _check_plan(plan, HOSTILE_START, HOSTILE_GOAL, occ,
+                                                                          geometry)
+        out["final"] = {"code": names.get(s.code) if s else None, "message": s.message[:300] if s else None,
+                        "path_cost": s.path_cost if s else None, "path_length_m": s.path_length if s else None}
+        checks["at the end a good goal plans SUCCESS with a valid path to it"] = end_ok and validated
+        checks["hostile part ran to the end"] = True
+    except Exception as exc:
+        checks["hostile part ran to the end"] = False
+        out["error"] = "".join(traceback.format_exception(exc))[-1500:]
+    finally:
+        current["label"] = "shutdown"
+        out["rss_peak_kb"], out["rss_peak_step"] = rss_peak["kb"], rss_peak["step"]
+        out["guard_killed"] = guard["killed"]
+        action.destroy()
+        _close_client(ctx, executor, node)
+        _stop_node(proc, node_log, out, checks)
+    for key, name in NAMES.items():   # judged only if steps ran
+        checks[name] = bool(records) and failure_counts.get(key, 0) == 0
+    idle_kb = out.get("rss_idle_kb")
+    checks[f"node RSS within its idle figure after the warm-up + {HOSTILE_RSS_LIMIT // 1024} MB"] = \
+        idle_kb is not None and out["rss_peak_kb"] <= idle_kb + HOSTILE_RSS_LIMIT and guard["killed"] is None
+    checks["the node survives every step (one process throughout)"] = guard["killed"] is None and \
+        checks.get("hostile part ran to the end", False)
+    out.update({"cases": counts["cases"], "mutations": counts["mutations"], "steps": len(records),
+                "status_codes": codes, "failures": failures, "failure_counts": failure_counts,
+                "check_keys": NAMES,
+                "worst_cpu_s": list(worst["cpu"]), "worst_wall_s": list(worst["wall"]),
+                "worst_planning_time_s": list(worst["planning_time"]), "worst_param_latency_s": list(worst["param"]),
+                "part_seconds": time.monotonic() - started, "checks": checks, "steps_detail": records})
+    return out
+
+
 # --------------------------------------------------------------------------- main
 
 
@@ -794,6 +1712,11 @@ def main(argv=None) -> int:
     parser.add_argument("--rate", type=float, default=100.0, help="goals per second")
     parser.add_argument("--action-seconds", type=float, default=10.0, help="length of the action goal spam [s]")
     parser.add_argument("--action-rate", type=float, default=50.0, help="action goals per second")
+    parser.add_argument("--hostile-count", type=int, default=50,
+                        help="random mutations after the hostile cases (default 50)")
+    parser.add_argument("--hostile-seconds", type=float, default=90.0,
+                        help="at most this long for the mutations [s] (default 90)")
+    parser.add_argument("--hostile-seed", type=int, default=22, help="seed of the mutations (default 22)")
     parser.add_argument("--only", choices=PARTS, help="run one part only")
     parser.add_argument("--out", type=Path, default=RESULTS / "latest.json", help="summary JSON")
     parser.add_argument("--allocator", choices=("malloc", "pymalloc"), default="malloc",
@@ -842,6 +1765,12 @@ def main(argv=None) -> int:
             f"compute_path_to_pose (node allocator: {args.node_allocator})")
         summary["action"] = run_action(args.action_seconds, args.action_rate, log, args.out.parent,
                                        args.node_allocator)
+    if args.only in (None, "hostile"):
+        log(f"soak hostile: issue 22's inputs and up to {args.hostile_count} seeded mutations "
+            f"(seed {args.hostile_seed}, at most {args.hostile_seconds:.0f} s) against planner_node "
+            f"(node allocator: {args.node_allocator})")
+        summary["hostile"] = run_hostile(args.hostile_seconds, args.hostile_count, args.hostile_seed, log,
+                                         args.out.parent, args.node_allocator)
     summary["seconds"] = time.monotonic() - started
     failed = [f"{part}: {name}" for part in PARTS if part in summary
               for name, ok in summary[part]["checks"].items() if not ok]
@@ -918,6 +1847,28 @@ def print_summary(summary: dict, out: Path) -> None:
                   f"{a['rss_idle_after_kb'] / 1024:.1f} MB after the spam ({a['rss_growth']:+.1%}, "
                   f"{a['rss_growth_per_goal_kb']:+.2f} kB a goal); during the spam: peak "
                   f"{a['rss_peak_kb'] / 1024:.1f} MB, last third vs first third {a['rss_trend']:+.1%}")
+    if "hostile" in summary:
+        h = summary["hostile"]
+        if "error" in h:
+            print(f"hostile: ERROR {h['error']}")
+        if "steps" in h:
+            print(f"hostile: {h['cases']} cases and {h['mutations']} mutations (seed {h['seed']}) in {h['steps']} steps "
+                  f"on {h['map']}, budget {h['budget_s']} s; statuses {h['status_codes']}; {h['part_seconds']:.0f} s")
+            warm = h.get("warmup", {})
+            print(f"  warm-up round the mud: cost {warm.get('path_cost', math.nan):.3f}, "
+                  f"{warm.get('path_length_m', math.nan):.2f} m; final: {h.get('final', {}).get('code')} "
+                  f"(cost {(h.get('final', {}).get('path_cost') or math.nan):.3f})")
+            print(f"  worst step: {h['worst_cpu_s'][0]:.2f} s of node CPU ({h['worst_cpu_s'][1]}), "
+                  f"{h['worst_wall_s'][0]:.2f} s wall ({h['worst_wall_s'][1]}); status planning_time max "
+                  f"{h['worst_planning_time_s'][0]:.2f} s; get_parameters max {h['worst_param_latency_s'][0]:.3f} s "
+                  f"({h['worst_param_latency_s'][1]})")
+            print(f"  node RSS: idle after the warm-up {h.get('rss_idle_kb', math.nan) / 1024:.1f} MB, peak "
+                  f"{h['rss_peak_kb'] / 1024:.1f} MB ({h['rss_peak_step']})"
+                  + (f"; killed by the soak's guard: {h['guard_killed']}" if h.get("guard_killed") else ""))
+            for key, details in h["failures"].items():
+                print(f"  FAIL {key} x{h['failure_counts'][key]}:")
+                for d in details[:6]:
+                    print(f"    {d[:240]}")
     for part in PARTS:
         for name, ok in summary.get(part, {}).get("checks", {}).items():
             print(f"  [{'ok' if ok else 'FAIL'}] {part}: {name}")
