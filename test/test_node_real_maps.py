@@ -2,7 +2,7 @@
 map_server publishes them (reliable, transient local, before the planner starts), in-process on a
 private context and namespace (node_harness.Harness).
 
-Paths are checked against an independent reading of the original PGM (test_real_maps.raw_pgm), and
+Paths are checked against an independent reading of the original PGM (test_core_real_maps.raw_pgm), and
 the conversions are counted: each map message is converted once, not once per plan.
 """
 from collections import Counter
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from node_harness import blocked_along, path_xy
-from test_real_maps import MAPS, SCENARIOS, original
+from test_core_real_maps import MAPS, SCENARIOS, original
 from terrain_planner.scenario import load_scenario
 
 
@@ -94,7 +94,7 @@ def check_path(scenario, query, name, path, status):
     assert np.hypot(*np.diff(xy[:, :2], axis=0).T).max() <= 0.051
     assert blocked_along(path, data, res, origin).size == 0, "path crosses an occupied cell of the original map"
     # The node merges the mask as the scenario file does: same plan as offline (where the zones are
-    # checked, in test_real_maps, against the mask read independently).
+    # checked, in test_core_real_maps, against the mask read independently).
     from terrain_planner.planner import Planner
     offline = Planner(scenario.settings).plan(scenario.world, query.start, query.goal)
     assert status.path_cost == pytest.approx(offline.cost, rel=1e-6)

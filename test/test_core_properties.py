@@ -86,6 +86,31 @@ def grid_worlds(draw):
 COMMON = dict(deadline=None, derandomize=True,
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 
+# Each property below is run inside a plain test that counts the examples on which the property
+# was really checked (a path found, costs compared, ...) and fails when fewer than the test's floor
+# did: a property that holds only because planning failed everywhere tests nothing.  The examples
+# are fixed (@seed, derandomize), so each count is the same on every run; the floors sit a little
+# under the counts measured, so that a small change of the planner does not trip them but a broken
+# one (every plan failing) does.
+# Floors, and (in the comments) the counts measured at 40b70db.
+FLOOR_EVERY = 16                # of 25: 20 found a path with each of dubins, chebyshev and none
+FLOOR_GRIDS = 24                # of 30: 30
+FLOOR_ADMISSIBLE = 19           # of 25: 24 found a path with both at the same level
+FLOOR_OPTIMISED = 23            # of 30: 29
+FLOOR_OPTIMISED_GRIDS = 20      # of 25: 25
+FLOOR_CONTINUOUS = 21           # of 30: 26 found a path continuous in curvature
+FLOOR_FOOTPRINT = {"dubins": 17, "reeds_shepp": 10}   # of 40 drawn for both: 22 and 13
+# Only 2 of the 13 Reeds-Shepp paths reverse, so the reverse cost rules are checked on those 2:
+# the floor is the count itself, and a planner change that reverses less must say so here.
+FLOOR_REVERSING = 2
+
+
+def at_least(cases, floor, what):
+    """Fail unless ``floor`` or more examples ``what`` (the property was checked on them)."""
+    assert len(cases) >= floor, (f"only {len(cases)} examples {what}, fewer than the floor of {floor}: "
+                                 "the property was barely tested")
+    print(f"{len(cases)} examples {what} (floor {floor})")
+
 
 def _plan(world, start, goal, heuristic, **kwargs):
     """The result, or the PlannerError's class."""
@@ -144,35 +169,50 @@ def check_cost(result, world, default_cost=1.0):
     assert abs(result.cost - recomputed) <= 1e-3 * result.cost + 0.05 * jumps + 1e-6, (result.cost, recomputed)
 
 
-@seed(20261213)
-@settings(max_examples=25, **COMMON)
-@given(worlds())
-def test_every_returned_path_is_valid(case):
-    world, start, goal = case
-    results = {}
-    for heuristic in ("dubins", "chebyshev", "none"):
-        results[heuristic], s = _plan(world, start, goal, heuristic)
-        if not isinstance(results[heuristic], type):
-            assert_valid(results[heuristic], world, start, goal, s)
-            check_cost(results[heuristic], world)
-    # Where Dijkstra finds a path, so does every heuristic (all search the same lattice to exhaustion).
-    if not isinstance(results["none"], type):
-        assert not isinstance(results["chebyshev"], type)
-        assert not isinstance(results["dubins"], type) or results["dubins"] is PlanningTimeout
+def test_every_returned_path_is_valid():
+    found = {"dubins": [], "chebyshev": [], "none": []}
+
+    @seed(20261213)
+    @settings(max_examples=25, **COMMON)
+    @given(worlds())
+    def prop(case):
+        world, start, goal = case
+        results = {}
+        for heuristic in ("dubins", "chebyshev", "none"):
+            results[heuristic], s = _plan(world, start, goal, heuristic)
+            if not isinstance(results[heuristic], type):
+                assert_valid(results[heuristic], world, start, goal, s)
+                check_cost(results[heuristic], world)
+                found[heuristic].append(case)
+        # Where Dijkstra finds a path, so does every heuristic (all search the same lattice to exhaustion).
+        if not isinstance(results["none"], type):
+            assert not isinstance(results["chebyshev"], type)
+            assert not isinstance(results["dubins"], type) or results["dubins"] is PlanningTimeout
+
+    prop()
+    for heuristic, cases in found.items():
+        at_least(cases, FLOOR_EVERY, f"found a path with heuristic {heuristic!r}")
 
 
-@seed(20261214)
-@settings(max_examples=30, **COMMON)
-@given(grid_worlds(), st.sampled_from(["dubins", "chebyshev", "manhattan"]))
-def test_paths_on_occupancy_and_cost_grids_are_valid(case, heuristic):
-    world, allow_unknown, default_cost, start, goal = case
-    result, s = _plan(world, start, goal, heuristic)
-    if isinstance(result, type):
-        return
-    problems = validate_path(result.path, start, goal, result.goal_half_width, s.vehicle.min_turning_radius, world,
-                             allow_unknown=allow_unknown)
-    assert not problems, "\n".join(f"{v.kind} @{v.index}: {v.detail}" for v in problems)
-    check_cost(result, world, default_cost)
+def test_paths_on_occupancy_and_cost_grids_are_valid():
+    found = []
+
+    @seed(20261214)
+    @settings(max_examples=30, **COMMON)
+    @given(grid_worlds(), st.sampled_from(["dubins", "chebyshev", "manhattan"]))
+    def prop(case, heuristic):
+        world, allow_unknown, default_cost, start, goal = case
+        result, s = _plan(world, start, goal, heuristic)
+        if isinstance(result, type):
+            return
+        problems = validate_path(result.path, start, goal, result.goal_half_width, s.vehicle.min_turning_radius,
+                                 world, allow_unknown=allow_unknown)
+        assert not problems, "\n".join(f"{v.kind} @{v.index}: {v.detail}" for v in problems)
+        check_cost(result, world, default_cost)
+        found.append(case)
+
+    prop()
+    at_least(found, FLOOR_GRIDS, "found a path")
 
 
 # Measured on 138 random worlds of worlds() (seeded numpy, max_resolution 2, same level found): the
@@ -182,10 +222,7 @@ def test_paths_on_occupancy_and_cost_grids_are_valid(case, heuristic):
 ADMISSIBLE_SLACK = 0.15
 
 
-@seed(20261215)
-@settings(max_examples=25, **COMMON)
-@given(worlds())
-def test_admissible_heuristic_against_dijkstra(case):
+def test_admissible_heuristic_against_dijkstra():
     """What holds between A* with the admissible ``chebyshev`` heuristic and Dijkstra (``none``).
 
     The issue asks that with an admissible heuristic the cost *equal* Dijkstra's on the same
@@ -201,17 +238,27 @@ def test_admissible_heuristic_against_dijkstra(case):
       bound (worst 7.7 % over 138 random worlds, 10.5 % in one of hypothesis's), not a theorem: a
       regression guard against a broken heuristic or cost, not proof of optimality.
     """
-    world, start, goal = case
-    astar, s = _plan(world, start, goal, "chebyshev", paper_mode=True)   # the lattice's property
-    dijkstra, _ = _plan(world, start, goal, "none", paper_mode=True)
-    assert isinstance(astar, type) == isinstance(dijkstra, type), (astar, dijkstra)
-    if isinstance(astar, type):
-        assert astar is dijkstra
-        return
-    check_cost(astar, world)
-    check_cost(dijkstra, world)
-    if astar.resolution == dijkstra.resolution:
-        assert astar.cost <= dijkstra.cost * (1 + ADMISSIBLE_SLACK), (astar.cost, dijkstra.cost)
+    compared = []
+
+    @seed(20261215)
+    @settings(max_examples=25, **COMMON)
+    @given(worlds())
+    def prop(case):
+        world, start, goal = case
+        astar, s = _plan(world, start, goal, "chebyshev", paper_mode=True)   # the lattice's property
+        dijkstra, _ = _plan(world, start, goal, "none", paper_mode=True)
+        assert isinstance(astar, type) == isinstance(dijkstra, type), (astar, dijkstra)
+        if isinstance(astar, type):
+            assert astar is dijkstra
+            return
+        check_cost(astar, world)
+        check_cost(dijkstra, world)
+        if astar.resolution == dijkstra.resolution:
+            assert astar.cost <= dijkstra.cost * (1 + ADMISSIBLE_SLACK), (astar.cost, dijkstra.cost)
+            compared.append(case)
+
+    prop()
+    at_least(compared, FLOOR_ADMISSIBLE, "found a path with both, at the same level (costs compared)")
 
 
 def check_optimised(result, world, start, goal, s, default_cost=1.0, allow_unknown=True):
@@ -231,51 +278,74 @@ def check_optimised(result, world, start, goal, s, default_cost=1.0, allow_unkno
             assert abs(math.remainder(result.path[-1, 2] - goal[2], 2 * math.pi)) <= 1e-6
 
 
-@seed(20261216)
-@settings(max_examples=30, **COMMON)
-@given(worlds(), st.booleans(), st.floats(-3.14, 3.14))
-def test_optimised_paths_keep_their_promises(case, use_heading, goal_heading):
-    world, start, goal = case
-    goal = (*goal, goal_heading) if use_heading else goal
-    result, s = _plan(world, start, goal, "dubins", goal_heading=use_heading, goal_heading_tolerance=0.3,
-                      continuous_curvature=False)
-    if not isinstance(result, type):
-        check_optimised(result, world, start, goal, s)
+def test_optimised_paths_keep_their_promises():
+    found = []
+
+    @seed(20261216)
+    @settings(max_examples=30, **COMMON)
+    @given(worlds(), st.booleans(), st.floats(-3.14, 3.14))
+    def prop(case, use_heading, goal_heading):
+        world, start, goal = case
+        goal = (*goal, goal_heading) if use_heading else goal
+        result, s = _plan(world, start, goal, "dubins", goal_heading=use_heading, goal_heading_tolerance=0.3,
+                          continuous_curvature=False)
+        if not isinstance(result, type):
+            check_optimised(result, world, start, goal, s)
+            found.append(case)
+
+    prop()
+    at_least(found, FLOOR_OPTIMISED, "found a path")
 
 
-@seed(20261217)
-@settings(max_examples=25, **COMMON)
-@given(grid_worlds())
-def test_optimised_paths_on_grids_keep_their_promises(case):
-    world, allow_unknown, default_cost, start, goal = case
-    result, s = _plan(world, start, goal, "dubins", continuous_curvature=False)
-    if not isinstance(result, type):
-        check_optimised(result, world, start, goal, s, default_cost, allow_unknown)
+def test_optimised_paths_on_grids_keep_their_promises():
+    found = []
+
+    @seed(20261217)
+    @settings(max_examples=25, **COMMON)
+    @given(grid_worlds())
+    def prop(case):
+        world, allow_unknown, default_cost, start, goal = case
+        result, s = _plan(world, start, goal, "dubins", continuous_curvature=False)
+        if not isinstance(result, type):
+            check_optimised(result, world, start, goal, s, default_cost, allow_unknown)
+            found.append(case)
+
+    prop()
+    at_least(found, FLOOR_OPTIMISED_GRIDS, "found a path")
 
 
-@seed(20261218)
-@settings(max_examples=30, **COMMON)
-@given(st.one_of(worlds().map(lambda c: (c[0], True, 1.0, c[1], c[2])), grid_worlds()))
-def test_continuous_curvature_paths_pass_the_curvature_check(case):
+def test_continuous_curvature_paths_pass_the_curvature_check():
     """By default the path is continuous in curvature, or says why not; either way it is valid, and
     a continuous one passes the validator's curvature-rate check (a Dubins one would not)."""
-    world, allow_unknown, default_cost, start, goal = case
-    result, s = _plan(world, start, goal, "dubins")
-    if isinstance(result, type):
-        return
-    sigma = s.vehicle.curvature_rate
-    rate = sigma if result.continuous_curvature else None
-    problems = validate_path(result.path, start, goal, result.goal_half_width, s.vehicle.min_turning_radius, world,
-                             allow_unknown=allow_unknown, max_curvature_rate=rate)
-    assert not problems, "\n".join(f"{v.kind} @{v.index}: {v.detail}" for v in problems)
-    check_cost(result, world, default_cost)
-    if result.continuous_curvature:
-        kappa = result.curvature
-        assert np.abs(kappa).max() <= 1 / s.vehicle.min_turning_radius + 1e-9
-        ds = np.hypot(*np.diff(result.path[:, :2], axis=0).T)
-        assert (np.abs(np.diff(kappa)) <= sigma * ds * (1 + 1e-3) + 1e-9).all()  # ds: chords, a hair short of arcs
-    else:
-        assert result.curvature_note
+    continuous = []
+
+    @seed(20261218)
+    @settings(max_examples=30, **COMMON)
+    @given(st.one_of(worlds().map(lambda c: (c[0], True, 1.0, c[1], c[2])), grid_worlds()))
+    def prop(case):
+        world, allow_unknown, default_cost, start, goal = case
+        result, s = _plan(world, start, goal, "dubins")
+        if isinstance(result, type):
+            return
+        sigma = s.vehicle.curvature_rate
+        rate = sigma if result.continuous_curvature else None
+        problems = validate_path(result.path, start, goal, result.goal_half_width, s.vehicle.min_turning_radius,
+                                 world, allow_unknown=allow_unknown, max_curvature_rate=rate)
+        assert not problems, "\n".join(f"{v.kind} @{v.index}: {v.detail}" for v in problems)
+        check_cost(result, world, default_cost)
+        if result.continuous_curvature:
+            kappa = result.curvature
+            assert np.abs(kappa).max() <= 1 / s.vehicle.min_turning_radius + 1e-9
+            ds = np.hypot(*np.diff(result.path[:, :2], axis=0).T)
+            # ds: chords, a hair short of arcs
+            assert (np.abs(np.diff(kappa)) <= sigma * ds * (1 + 1e-3) + 1e-9).all()
+            continuous.append(case)
+        else:
+            assert result.curvature_note
+
+    prop()
+    # The floor counts continuous paths: the curvature-rate checks above run on those only.
+    at_least(continuous, FLOOR_CONTINUOUS, "found a path continuous in curvature")
 
 
 @seed(7)
@@ -320,32 +390,45 @@ def check_reverse_cost(result, world, s, default_cost=1.0):
     assert abs(result.cost - total) <= 1e-3 * result.cost + 0.05 * jumps + 1e-6, (result.cost, total)
 
 
-@seed(20261219)
-@settings(max_examples=40, **COMMON)
-@given(st.one_of(worlds().map(lambda c: (c[0], True, 1.0, c[1], c[2])), grid_worlds()),
-       st.sampled_from(["dubins", "reeds_shepp"]), st.booleans(),
-       st.sampled_from([(1.0, 0.0), (1.2, 0.5), (2.0, 1.0), (1.0, 2.0)]))
-def test_footprint_and_reverse_paths_pass_the_validator(case, motion_model, use_heading, penalties):
+def test_footprint_and_reverse_paths_pass_the_validator():
     """With the TXT-1 footprint, forward only or with reverse gear (cheap reversing too, so that
     many paths reverse): every path returned passes the validator's swept-footprint check against
     the world's original inputs (and its reverse rules: reverse steps and cusps only with reverse
     gear), and costs what its pieces say."""
-    world, allow_unknown, default_cost, start, goal = case
-    goal = (*goal, 0.0) if use_heading else goal
-    result, s = _plan(world, start, goal, "dubins", vehicle=VehicleParams(footprint=TXT1_FOOTPRINT),
-                      motion_model=motion_model, goal_heading=use_heading, goal_heading_tolerance=0.3,
-                      reverse_penalty=penalties[0], change_direction_penalty=penalties[1])
-    if isinstance(result, type):
-        return
-    assert result.footprint == TXT1_FOOTPRINT and result.motion_model == motion_model
-    problems = validate_path(result.path, start, goal, result.goal_half_width, s.vehicle.min_turning_radius, world,
-                             allow_unknown=allow_unknown, footprint=TXT1_FOOTPRINT,
-                             allow_reverse=motion_model == "reeds_shepp",
-                             goal_heading=goal[2] if use_heading else None,
-                             goal_heading_tolerance=s.goal_heading_tolerance)
-    assert not problems, "\n".join(f"{v.kind} @{v.index}: {v.detail}" for v in problems)
-    if motion_model == "dubins":
-        assert result.cusps == 0 and (result.directions > 0).all()
-    check_reverse_cost(result, world, s, default_cost)
-    if not result.continuous_curvature:  # the optimisation never makes it dearer, gear changes included
-        assert result.cost <= result.lattice_cost + 1e-9, (result.cost, result.lattice_cost)
+    found = {"dubins": [], "reeds_shepp": []}
+    reversing = []
+
+    @seed(20261219)
+    @settings(max_examples=40, **COMMON)
+    @given(st.one_of(worlds().map(lambda c: (c[0], True, 1.0, c[1], c[2])), grid_worlds()),
+           st.sampled_from(["dubins", "reeds_shepp"]), st.booleans(),
+           st.sampled_from([(1.0, 0.0), (1.2, 0.5), (2.0, 1.0), (1.0, 2.0)]))
+    def prop(case, motion_model, use_heading, penalties):
+        world, allow_unknown, default_cost, start, goal = case
+        goal = (*goal, 0.0) if use_heading else goal
+        result, s = _plan(world, start, goal, "dubins", vehicle=VehicleParams(footprint=TXT1_FOOTPRINT),
+                          motion_model=motion_model, goal_heading=use_heading, goal_heading_tolerance=0.3,
+                          reverse_penalty=penalties[0], change_direction_penalty=penalties[1])
+        if isinstance(result, type):
+            return
+        assert result.footprint == TXT1_FOOTPRINT and result.motion_model == motion_model
+        problems = validate_path(result.path, start, goal, result.goal_half_width, s.vehicle.min_turning_radius,
+                                 world, allow_unknown=allow_unknown, footprint=TXT1_FOOTPRINT,
+                                 allow_reverse=motion_model == "reeds_shepp",
+                                 goal_heading=goal[2] if use_heading else None,
+                                 goal_heading_tolerance=s.goal_heading_tolerance)
+        assert not problems, "\n".join(f"{v.kind} @{v.index}: {v.detail}" for v in problems)
+        if motion_model == "dubins":
+            assert result.cusps == 0 and (result.directions > 0).all()
+        check_reverse_cost(result, world, s, default_cost)
+        if not result.continuous_curvature:  # the optimisation never makes it dearer, gear changes included
+            assert result.cost <= result.lattice_cost + 1e-9, (result.cost, result.lattice_cost)
+        found[motion_model].append(case)
+        if (result.directions < 0).any():
+            reversing.append(case)
+
+    prop()
+    for motion_model, cases in found.items():
+        at_least(cases, FLOOR_FOOTPRINT[motion_model], f"found a path with motion model {motion_model!r}")
+    # The reverse rules and reverse costs are tested only where a path reverses.
+    at_least(reversing, FLOOR_REVERSING, "found a path that reverses")
