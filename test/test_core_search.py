@@ -198,22 +198,48 @@ def test_time_budget_raises_within_bounds(budget):
     assert time.thread_time() - cpu <= budget + 0.05
 
 
-def test_cancel_from_another_thread_stops_quickly():
-    cancel = threading.Event()
-    world = big_world()
-    clock = time.pthread_getcpuclockid(threading.get_ident())
-    at_cancel = []
+class CancelAfterChecks:
+    """A cancel event set by another thread once the planner has asked it ``checks`` times.
 
-    def cancel_now():
-        at_cancel.append(time.clock_gettime(clock))  # the planning thread's CPU time when cancelled
-        cancel.set()
-    timer = threading.Timer(0.1, cancel_now)
-    timer.start()
-    with pytest.raises(PlanningCanceled):
+    The planner asks ``is_set()`` at every budget check (every state, every wavefront pass), so the
+    cancel lands in the middle of the search however fast or loaded the machine, where a timer's
+    wall-clock delay could land before the search has begun or after it has ended.
+    """
+
+    def __init__(self, checks, planning_thread):
+        self.event = threading.Event()
+        self.asked = 0
+        self.checks = checks
+        self.underway = threading.Event()        # the planner has asked `checks` times
+        self.clock = time.pthread_getcpuclockid(planning_thread.ident)
+        self.cpu_at_cancel = None                # the planning thread's CPU time when set [s]
+        self.canceller = threading.Thread(target=self._cancel, daemon=True)
+        self.canceller.start()
+
+    def _cancel(self):
+        if self.underway.wait(60.0):             # the wall-clock timeout only ends a stuck test
+            self.cpu_at_cancel = time.clock_gettime(self.clock)
+            self.event.set()
+
+    def is_set(self):
+        self.asked += 1
+        if self.asked == self.checks:
+            self.underway.set()
+        return self.event.is_set()
+
+
+def test_cancel_from_another_thread_stops_quickly():
+    world = big_world()
+    cancel = CancelAfterChecks(2000, threading.current_thread())
+    clock = time.pthread_getcpuclockid(threading.get_ident())
+    with pytest.raises(PlanningCanceled) as info:
         Planner(PlannerSettings(max_planning_time=30, max_resolution=6, heuristic="none")).plan(
             world, (1, 1, 0), (59, 1), cancel=cancel)
+    cancel.canceller.join(5.0)
+    assert cancel.cpu_at_cancel is not None and cancel.asked > 2000
+    assert info.value.explored_states >= 1000    # it was cancelled while searching
     # CPU the planning thread spent after the cancel: a budget check comes every state or wavefront pass.
-    assert time.clock_gettime(clock) - at_cancel[0] < 0.05
+    assert time.clock_gettime(clock) - cancel.cpu_at_cancel < 0.05
 
 
 BAD = [
