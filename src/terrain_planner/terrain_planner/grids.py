@@ -219,7 +219,7 @@ class CoarseMask:
             else:  # a line, ring or point
                 self._mark_line(part)
 
-    def mark_lines(self, lines, check=None, points_per_check: int = 250_000) -> None:
+    def mark_lines(self, lines, check=None, points_per_check: int = 150_000) -> None:
         """Mark the cells that an array of shapely lines (or any geometries' outlines) passes through.
 
         Vectorised over the lines: each is cut into pieces of at most one
