@@ -102,27 +102,22 @@ def test_terrain_layer_conversion():
     assert layer.default_cost == 1.5 and layer.frame_id == "map"
     assert [(r.label, r.cost) for r in layer.regions] == [("rock", 5.0)]
     assert np.array_equal(layer.cost_grid.costs, grid.costs)
-    model, note = terrain_model(layer, None)
-    assert note is None and model.cost_grid is layer.cost_grid
-    assert terrain_model(None, None) == (None, None)
+    model = terrain_model(layer, None)
+    assert model.cost_grids == (layer.cost_grid,) and model.default_cost == 1.5 / model.min_cost
+    assert terrain_model(None, None).is_uniform
 
 
-def test_merge_cost_grids_keeps_the_finer_grid_and_the_higher_cost():
-    from terrain_planner.ros.conversions import merge_cost_grids, terrain_model, TerrainLayerData
+def test_a_layer_grid_and_a_mask_are_two_grids_of_one_model_the_higher_cost_wins():
+    from terrain_planner.ros.conversions import terrain_model, TerrainLayerData
     from terrain_planner.grids import GridGeometry
     from terrain_planner.terrain import CostGrid
 
-    coarse = CostGrid(np.array([[1.0, 5.0]]), GridGeometry(2, 1, 2.0, (0.0, 0.0)))     # x 0-2: 1, 2-4: 5
+    coarse = CostGrid(np.array([[1.0, 5.0]]), GridGeometry(2, 1, 2.0, (0.0, 0.0)))     # x 0-2: 1, 2-4: 5; y 0-2
     fine = CostGrid(np.full((2, 8), 2.0), GridGeometry(8, 2, 0.5, (0.0, 0.0)))           # x 0-4, y 0-1
-    merged, note = merge_cost_grids(coarse, fine)
-    assert merged.geometry == fine.geometry
-    assert np.array_equal(merged.costs, np.array([[2.0] * 4 + [5.0] * 4] * 2))
-    assert note is not None and "ignored" in note          # the coarse grid reaches y 0-2, beyond
-    inside, note = merge_cost_grids(fine, CostGrid(np.array([[3.0]]), GridGeometry(1, 1, 0.5, (1.0, 0.5))))
-    assert note is None and inside.costs[1, 2] == 3.0 and inside.costs[0, 2] == 2.0
-    # With a mask and a layer grid, the terrain model gets the merged grid.
-    model, _ = terrain_model(TerrainLayerData((), fine, 1.0, "map"), coarse)
-    assert model.cost_grid.geometry == fine.geometry
+    model = terrain_model(TerrainLayerData((), coarse, 1.0, "map"), fine)
+    xs, ys = np.array([1.0, 3.0, 1.0, 3.0, 5.0]), np.array([0.5, 0.5, 1.5, 1.5, 0.5])
+    # Where both cover: the higher; where only the coarse one does (y 1-2): its cost, not dropped.
+    assert model.cost_at(xs, ys).tolist() == [2.0, 5.0, 1.0, 5.0, 1.0]
 
 
 def test_mask_kinds():

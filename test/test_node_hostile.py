@@ -22,7 +22,7 @@ import array
 import numpy as np
 import pytest
 
-from node_harness import GOAL, START, grid, map_msg, path_xy, terrain_msg, thread_cpu
+from node_harness import GOAL, START, grid, map_msg, terrain_msg, thread_cpu
 
 WALL = (4.0, 0.0, 6.0, 2.6)
 IN_WALL = (5.0, 1.0)

@@ -347,8 +347,8 @@ def validate_path(path, start, goal, goal_half_width: float, min_radius: float, 
         Only these attributes are read: ``bounds`` (xmin, ymin, xmax, ymax)
         [m], ``obstacles`` (shapely polygons), ``occupancy`` (``data``
         (height, width) and ``geometry`` with ``width``, ``height``,
-        ``resolution``, ``origin``; or None) and ``terrain.cost_grid``
-        (``costs`` and ``geometry``; or None).  A planner ``World`` has them.
+        ``resolution``, ``origin``; or None) and ``terrain.cost_grids``
+        (each with ``costs`` and ``geometry``; may be empty).  A planner ``World`` has them.
     max_gap : float
         Largest allowed distance between consecutive points [m].
     occupied_threshold : int
@@ -554,9 +554,7 @@ def validate_path(path, start, goal, goal_half_width: float, min_radius: float, 
         for i in _grid_segments(xy, occ.geometry, bad, outside_bad=not allow_unknown):
             what = "an occupied" if allow_unknown else "an occupied or unknown"
             out.append(Violation("occupied", int(i), f"segment {i} passes through {what} map cell"))
-    terrain = getattr(world, "terrain", None)
-    grid = getattr(terrain, "cost_grid", None)
-    if grid is not None:
+    for grid in getattr(getattr(world, "terrain", None), "cost_grids", ()):
         impassable = np.isposinf(np.asarray(grid.costs, dtype=float))
         if impassable.any():
             for i in _grid_segments(xy, grid.geometry, impassable, outside_bad=False):
@@ -604,9 +602,7 @@ def _footprint_collisions(path: np.ndarray, gaps: np.ndarray, body, min_radius: 
         for i in _footprint_grid_segments(hulls, lo, hi, eps, occ.geometry, bad, outside_bad=not allow_unknown):
             what = "an occupied" if allow_unknown else "an occupied or unknown"
             out.append(Violation("occupied", int(i), f"{swept(i)} touches {what} map cell"))
-    terrain = getattr(world, "terrain", None)
-    grid = getattr(terrain, "cost_grid", None)
-    if grid is not None:
+    for grid in getattr(getattr(world, "terrain", None), "cost_grids", ()):
         impassable = np.isposinf(np.asarray(grid.costs, dtype=float))
         if impassable.any():
             for i in _footprint_grid_segments(hulls, lo, hi, eps, grid.geometry, impassable, outside_bad=False):

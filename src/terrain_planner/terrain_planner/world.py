@@ -131,6 +131,14 @@ def check_map_options(occupied_threshold, inflation_radius) -> tuple[int, float]
     return threshold, radius
 
 
+def min_terrain_cell(bounds, occupancy: OccupancyGrid | None) -> float:
+    """The finest terrain raster cell a world keeps [m]: half the occupancy map's cell, or 1/20,000
+    of the world's longest side without a map (0.5 mm for 10 m); finer grids are max-pooled to it."""
+    if occupancy is not None:
+        return occupancy.geometry.resolution / 2
+    return max(bounds[2] - bounds[0], bounds[3] - bounds[1]) / 20_000
+
+
 def check_inflation(radius: float, bounds) -> None:
     """Refuse an inflation radius [m] larger than the longest side of the world's ``bounds`` [m]: one
     obstacle would cover most of the map, and building it would only cost time.
@@ -183,7 +191,11 @@ class World:
         occupied_threshold, inflation_radius = check_map_options(occupied_threshold, inflation_radius)
         check_inflation(inflation_radius, self.bounds)
         check = check if check is not None else (lambda: None)
-        self.terrain = terrain if terrain is not None else TerrainModel()
+        terrain = terrain if terrain is not None else TerrainModel()
+        # Collision checks sample rasters at 0.9 of their finest cell: a terrain grid much finer than
+        # the map (a 1e-5 m mask) would make every plan sample that finely.  Finer than half the map's
+        # cell (or 1/20,000 of the world without a map), it is max-pooled: conservative, never cheaper.
+        self.terrain = terrain.coarsened(min_terrain_cell(self.bounds, occupancy), check)
         self.obstacles = tuple(obstacles)
         self.occupied_threshold = int(occupied_threshold)
         self.allow_unknown = bool(allow_unknown)

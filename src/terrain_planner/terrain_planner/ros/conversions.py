@@ -37,11 +37,11 @@ from std_msgs.msg import ColorRGBA, Header
 from terrain_planner_msgs.msg import PlannerStatus, TerrainLayer, TerrainRegion as TerrainRegionMsg
 from visualization_msgs.msg import Marker, MarkerArray
 
-from ..errors import InvalidInput, PlannerError, UnexpectedError, fmt, fmt_tuple, truncate
-from ..grids import GridGeometry, Raster
+from ..errors import InvalidInput, PlannerError, UnexpectedError, fmt, truncate
+from ..grids import GridGeometry
 from ..maps import MASK_KINDS, mask_costs
 from ..planner import describe_levels
-from ..terrain import CostGrid, TerrainModel, TerrainRegion, make_polygon
+from ..terrain import CostGrid, TerrainModel, TerrainRegion, make_polygon, merge_terrain
 from ..world import OccupancyGrid, check_bounds
 from ..parameters import DEFAULT_MAX_CELLS  # the largest grid accepted by default [cells]
 
@@ -414,62 +414,19 @@ def terrain_to_msg(regions, default_cost: float = 1.0, cost_grid: CostGrid | Non
     return msg
 
 
-def _contains(outer: GridGeometry, inner: GridGeometry) -> bool:
-    a, b = outer.bounds, inner.bounds
-    return a[0] <= b[0] + 1e-9 and a[1] <= b[1] + 1e-9 and a[2] >= b[2] - 1e-9 and a[3] >= b[3] - 1e-9
+def terrain_model(layer: TerrainLayerData | None, mask: CostGrid | None) -> TerrainModel:
+    """The core ``TerrainModel`` of a terrain layer and an optional mask cost grid
+    (:func:`..terrain.merge_terrain`: the highest cost of whatever covers a point, for any extents
+    and resolutions); uniform cost 1 without either.
 
-
-def merge_cost_grids(first: CostGrid, second: CostGrid) -> tuple[CostGrid, str | None]:
-    """Combine two cost grids into one (the core's ``TerrainModel`` takes one).
-
-    The result has the geometry of the finer grid (``first`` on a tie); the
-    other grid is sampled at its cell centres by world position and the higher
-    cost wins, as everywhere in the terrain model.  Cells of the coarser grid
-    outside the finer grid's extent are dropped, which the returned note says.
-
-    Returns
-    -------
-    tuple
-        (merged grid, a warning sentence or None).
+    Raises
+    ------
+    InvalidInput
+        The costs together span more than the terrain model's ratio.
     """
-    fine, coarse = (first, second) if first.geometry.resolution <= second.geometry.resolution else (second, first)
-    g = fine.geometry
-    xs = g.origin[0] + (np.arange(g.width) + 0.5) * g.resolution
-    ys = g.origin[1] + (np.arange(g.height) + 0.5) * g.resolution
-    gx, gy = np.meshgrid(xs, ys)
-    sampled = Raster(np.asarray(coarse.costs, dtype=float), coarse.geometry, outside=-1.0).at(gx, gy)
-    merged = np.maximum(np.asarray(fine.costs, dtype=float), sampled)
-    note = None
-    if not _contains(g, coarse.geometry):
-        note = (f"the coarser cost grid ({coarse.geometry.resolution} m/cell) reaches beyond the finer one "
-                f"({g.resolution} m/cell, bounds {tuple(round(v, 3) for v in g.bounds)}); its cells outside "
-                "are ignored")
-    return CostGrid(merged, g), note
-
-
-def terrain_model(layer: TerrainLayerData | None, mask: CostGrid | None) -> tuple[TerrainModel | None, str | None]:
-    """The core ``TerrainModel`` of a terrain layer and an optional mask cost grid.
-
-    The layer's regions and default cost are kept; its cost grid and the mask
-    become one grid (:func:`merge_cost_grids` when both exist).  Returns
-    (None, None) without layer and mask (uniform cost).
-
-    Returns
-    -------
-    tuple
-        (TerrainModel or None, a warning sentence or None).
-    """
-    if layer is None and mask is None:
-        return None, None
-    regions = layer.regions if layer is not None else ()
-    default_cost = layer.default_cost if layer is not None else 1.0
-    grid = layer.cost_grid if layer is not None else None
-    note = None
-    if grid is not None and mask is not None:
-        grid, note = merge_cost_grids(grid, mask)
-    elif mask is not None:
-        grid = mask
-    return TerrainModel(regions, grid, default_cost), note
+    if layer is None:
+        return merge_terrain((), 1.0, None, mask)
+    return merge_terrain(layer.regions, layer.default_cost, layer.cost_grid, mask)
 
 
 # --------------------------------------------------------------------------- results

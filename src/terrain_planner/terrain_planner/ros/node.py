@@ -56,7 +56,7 @@ from visualization_msgs.msg import MarkerArray
 
 from . import conversions as conv
 from .actions import serve_actions
-from ..errors import InvalidInput, PlannerError, UnexpectedError, fmt, fmt_tuple
+from ..errors import InvalidInput, PlannerError, UnexpectedError, fmt_tuple
 from ..parameters import BY_NAME, PARAMETERS, MapOptions, Param, map_options_from_values, settings_from_values, \
     values_from_settings
 from ..planner import Planner, PlannerSettings, PlanResult, describe_levels
@@ -545,9 +545,7 @@ class PlannerNode(Node):
             grid, kind, mask = inputs.mask
             if kind != inputs.map_options.terrain_mask_kind:  # the parameter changed after the mask arrived
                 mask = conv.mask_cost_grid(grid, inputs.map_options.terrain_mask_kind)
-        terrain, note = conv.terrain_model(inputs.terrain, mask)
-        if note:
-            self.get_logger().warning(f"terrain: {note}")
+        terrain = conv.terrain_model(inputs.terrain, mask)
         o = inputs.map_options
         started = time.monotonic()
         world = World(None, (), inputs.occupancy, occupied_threshold=o.occupied_threshold,
