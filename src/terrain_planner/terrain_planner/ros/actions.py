@@ -36,7 +36,6 @@ from builtin_interfaces.msg import Duration
 from nav_msgs.msg import Path
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.action.server import GoalEvent
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from terrain_planner_msgs.msg import PlannerStatus
 
 from . import conversions as conv
@@ -63,11 +62,12 @@ NAV2_ERROR_CODES = {
 #: How long a finished goal's result stays available to its client [s].
 RESULT_TIMEOUT = 10
 
-#: The action's services keep 1,000 requests, not rclpy's 10 (services default, keep last 10): 100
-#: goals sent back to back lost all but 16-20 of them in the server's reader.  Reliable, volatile,
-#: as the default.  A client that sends bursts needs a deep profile of its own too (this one).
-DEEP_SERVICE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE,
-                              durability=DurabilityPolicy.VOLATILE)
+#: The action's services keep rclpy's default QoS (reliable, volatile, the last 10 requests), as
+#: Nav2's servers do.  A client that sends more than 10 goals before the server's executor takes them
+#: loses the rest in the server's request reader (100 goals back to back: 10 arrived).  A deeper
+#: server queue is no fix: it moved the loss to clients' default response readers (the soak's 500
+#: goals at 50/s: 410 of 500 acceptances arrived with depth 1,000, 478 with 100, all 500 with 10).
+#: Send goals as Nav2's behaviour tree does, each once the last is accepted, or a few ms apart.
 
 
 @dataclass(frozen=True)
@@ -160,9 +160,7 @@ class PlanActionServer:
         self._server = ActionServer(node, glue.action_type, glue.name, execute_callback=self._execute,
                                     goal_callback=lambda request: GoalResponse.ACCEPT,
                                     handle_accepted_callback=self._accepted, cancel_callback=self._cancel,
-                                    result_timeout=RESULT_TIMEOUT, goal_service_qos_profile=DEEP_SERVICE_QOS,
-                                    result_service_qos_profile=DEEP_SERVICE_QOS,
-                                    cancel_service_qos_profile=DEEP_SERVICE_QOS)
+                                    result_timeout=RESULT_TIMEOUT)
 
     def destroy(self) -> None:
         self._server.destroy()

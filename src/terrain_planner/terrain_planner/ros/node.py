@@ -47,7 +47,7 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg, Path
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -255,8 +255,8 @@ class PlannerNode(Node):
         self._status_pub = self.create_publisher(
             PlannerStatus, "planner_status",
             QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE))
-        # The inputs share one callback group: read one at a time, in order of arrival, while a
-        # multi-threaded executor (run_node's) keeps parameters and actions answering meanwhile.
+        # The inputs share one callback group: read one at a time, in order of arrival (also under a
+        # multi-threaded executor, which keeps parameters and actions answering meanwhile).
         inputs = MutuallyExclusiveCallbackGroup()
         self.create_subscription(OccupancyGridMsg, "map", self._on_map, _latched(), callback_group=inputs)
         self.create_subscription(TerrainLayer, "terrain", self._on_terrain, _latched(), callback_group=inputs)
@@ -703,11 +703,10 @@ def run_node(make_node, refusal: str, refused_code: int) -> int:
         rclpy.try_shutdown()
         return refused_code
     try:
-        # Two threads: a large input being read (one callback group) does not hold up parameter
-        # services and action requests (the other).
-        executor = MultiThreadedExecutor(num_threads=2, context=node.context)
-        executor.add_node(node)
-        executor.spin()
+        # One thread: rclpy's multi-threaded executor lost goal_pose messages under the soak's goal
+        # spam (997 of 1,000 received); inputs are read fast enough (the largest terrain layer
+        # accepted, 100,000 regions, in about a second) for parameters to stay answerable.
+        rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except Exception:
