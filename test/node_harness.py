@@ -155,7 +155,7 @@ class Harness:
                                    cli_args=cli_args)
         self.executor.add_node(self.planner)
         connected = lambda: all(pub.get_subscription_count() > 0 for pub in (  # noqa: E731
-            self.start_pub, self.initial_pub, self.goal_pub, self.planner._status_pub))
+            self.start_pub, self.initial_pub, self.goal_pub, self.planner.status_publisher))
         assert self.spin_until(connected, 5.0), "planner node did not connect"
         return self.planner
 

@@ -156,7 +156,7 @@ def test_params_file_loads_txt1(ros_context):
         assert values == {"velocity": 1.0, "wheelbase": 0.33, "max_steering_angle": 0.5235987755982988,
                           "heuristic": "dubins", "max_resolution": 4, "max_planning_time": 2.0,
                           "occupied_threshold": 65, "allow_unknown": True, "max_explored_markers": 5000}
-        assert node._settings.vehicle.min_turning_radius == pytest.approx(0.5716, abs=1e-4)
+        assert node.settings.vehicle.min_turning_radius == pytest.approx(0.5716, abs=1e-4)
         # Every parameter of the node is in the file, so the file documents them all.
         import yaml
         in_file = set(yaml.safe_load(path.read_text())["/**/terrain_planner"]["ros__parameters"])
@@ -191,7 +191,7 @@ def test_params_file_overrides_defaults(ros_context, tmp_path):
     path.write_text("terrain_planner:\n  ros__parameters:\n    heuristic: chebyshev\n    velocity: 2.0\n")
     node = PlannerNode(context=ros_context, cli_args=["--ros-args", "--params-file", str(path)])
     try:
-        assert node._settings.heuristic == "chebyshev" and node._settings.vehicle.velocity == 2.0
+        assert node.settings.heuristic == "chebyshev" and node.settings.vehicle.velocity == 2.0
     finally:
         node.destroy_node()
 
@@ -229,7 +229,7 @@ def test_invalid_parameter_change_rejected(ros_context, name, value, reason):
     node = PlannerNode(context=ros_context)
     try:
         before = node.get_parameter(name).value
-        settings = node._settings
+        settings = node.settings
         try:
             result = node.set_parameters([Parameter(name, value=value)])[0]
         except Exception as exc:  # rclpy raises for a type mismatch instead of returning a result
@@ -238,7 +238,7 @@ def test_invalid_parameter_change_rejected(ros_context, name, value, reason):
             assert not result.successful
             assert reason in result.reason, result.reason
         assert node.get_parameter(name).value == before
-        assert node._settings is settings
+        assert node.settings is settings
     finally:
         node.destroy_node()
 

@@ -64,7 +64,7 @@ def _ready(h, **params):
     h.start_planner(**params)
     h.send_map(map_msg(grid(RING)))
     h.send_terrain(terrain_msg())
-    assert h.spin_until(lambda: h.planner._occupancy is not None and h.planner._terrain is not None, STUCK)
+    assert h.spin_until(lambda: h.planner.inputs().occupancy is not None and h.planner.inputs().terrain is not None, STUCK)
 
 
 def _running(h):
@@ -293,7 +293,7 @@ def test_an_action_goal_is_not_preempted_by_an_old_topic_goal_replanned_on_a_map
     assert _running(h)
     h.send_terrain(terrain_msg())             # would replan the topic goal (replan_on_map_update)
     # The terrain callback bumps the version and then asks for its replans, in one call.
-    assert h.spin_until(lambda: h.planner._versions[1] >= 2, STUCK)
+    assert h.spin_until(lambda: h.planner.inputs().versions[1] >= 2, STUCK)
     assert h.planner.worker.running is not None and h.planner.worker.pending is None, "the action goal was preempted"
     cancel = handle.cancel_goal_async()
     assert h.spin_until(cancel.done, STUCK)

@@ -253,7 +253,7 @@ def test_rejected_map_keeps_previous_map(harness):
     h.send_map(map_msg(grid([BLOCK])))
     h.send_start(*START)
     # Depth 1: a second map sent before the first is taken would replace it; wait for the first.
-    assert h.spin_until(lambda: h.planner._occupancy is not None, 2.0)
+    assert h.spin_until(lambda: h.planner.inputs().occupancy is not None, 2.0)
     status = h.expect_one_status(lambda: h.send_map(bad_map(resolution=-1.0)))
     assert "keeping the previous map" in status.message
     status = h.expect_one_status(lambda: h.send_goal(5.0, 1.0))

@@ -35,7 +35,7 @@ def _start_long_plan(h):
     h.send_map(map_msg(grid(RING)))
     h.send_start(*START)
     # The goal must come after map and start, or it would wait for them (NO_MAP / INVALID_INPUT).
-    assert h.spin_until(lambda: h.planner._occupancy is not None and h.planner._start is not None, STUCK)
+    assert h.spin_until(lambda: h.planner.inputs().occupancy is not None and h.planner.latest_start() is not None, STUCK)
     n = len(h.statuses)
     h.send_goal(*TRAPPED)
     assert h.spin_until(_running(h), STUCK), "the long plan did not start"

@@ -51,7 +51,7 @@ class Fuzzer:
         h.start_planner(max_planning_time=0.5)    # extreme costs can make heuristics run to the budget
         h.send_map(map_msg(grid([BLOCK])))
         h.send_terrain(terrain_msg())
-        assert h.spin_until(lambda: h.planner._occupancy is not None and h.planner._terrain is not None, 5.0)
+        assert h.spin_until(lambda: h.planner.inputs().occupancy is not None and h.planner.inputs().terrain is not None, 5.0)
         h.send_start(*START)
         h.spin_for(0.05)
         self.valid_goal()                  # from here on a goal exists, so an accepted map would replan

@@ -119,7 +119,7 @@ def test_a_small_fine_mask_keeps_the_coarse_terrain_layer(harness):
     costs[:, 9:11] = 10.0                          # mud across the way, x 4.5..5.5, but a gap at the top
     costs[7, 9:11] = 1.0
     h.send_terrain(_cost_grid_layer(costs, 0.5))
-    assert h.spin_until(lambda: h.planner._terrain is not None, STUCK)
+    assert h.spin_until(lambda: h.planner.inputs().terrain is not None, STUCK)
     h.send_start(*START)
     h.spin_for(0.05)
     before = _goal_status(h, GOAL)
@@ -188,11 +188,11 @@ def test_a_terrain_cost_ratio_beyond_the_limit_is_refused_and_the_previous_kept(
     _ready(h)
     patch = [((2.0, 2.5), (3.0, 2.5), (3.0, 3.5), (2.0, 3.5))]
     h.send_terrain(terrain_msg([(patch[0], 3.0, "good")]))
-    assert h.spin_until(lambda: h.planner._terrain is not None, STUCK)
+    assert h.spin_until(lambda: h.planner.inputs().terrain is not None, STUCK)
     status = h.expect_one_status(lambda: h.send_terrain(terrain_msg([(patch[0], cost, "bad")])))
     assert status.code == P.INVALID_INPUT
     assert "terrain rejected (keeping the previous terrain)" in status.message and "ratio" in status.message
-    assert h.planner._terrain.regions[0].label == "good"
+    assert h.planner.inputs().terrain.regions[0].label == "good"
     assert _goal_status(h, GOAL).code == P.SUCCESS
 
 
@@ -227,7 +227,7 @@ def test_a_first_plan_over_many_triangles_is_cancelled_within_bounded_cpu(harnes
     h.start_planner(max_planning_time=60.0)
     h.send_map(map_msg(np.zeros((800, 800), dtype=np.int8)))   # 40 x 40 m
     h.send_terrain(terrain_msg(_triangles(20_000)))
-    assert h.spin_until(lambda: h.planner._terrain is not None and h.planner.map_frame() is not None, STUCK)
+    assert h.spin_until(lambda: h.planner.inputs().terrain is not None and h.planner.map_frame() is not None, STUCK)
     h.send_start(0.5, 0.5, 0.0)
     h.spin_for(0.05)
     n = len(h.statuses)

@@ -82,7 +82,7 @@ def start_on_maps(h, name):
                            occupied_threshold=m["occupied_threshold"], max_planning_time=10.0,
                            replan_on_start=False)
     # Large latched messages may still be on their way (a bound, not a timing assertion).
-    assert h.spin_until(lambda: node._occupancy is not None and node._mask is not None, 30.0), \
+    assert h.spin_until(lambda: node.inputs().occupancy is not None and node.inputs().mask is not None, 30.0), \
         "the latched map and mask did not arrive"
     return scenario
 
@@ -125,7 +125,7 @@ def test_node_plans_the_depot_and_converts_each_map_once(harness, calls):
 def test_node_plans_the_warehouse_of_1_7_million_cells(harness, calls):
     h = harness
     scenario = start_on_maps(h, "warehouse")
-    assert h.planner._occupancy.data.size == 1006 * 1674
+    assert h.planner.inputs().occupancy.data.size == 1006 * 1674
     for query in scenario.queries[:2]:   # round the crossing, and across it
         status, path = plan_query(h, query)
         check_path(scenario, query, "warehouse", path, status)

@@ -174,7 +174,7 @@ class PlanActionServer:
         try:
             start, goals = self._poses(goal)
         except Exception as exc:  # a bad pose, no start, no goals: answered at once
-            status = self.node._reject(exc, self.name, prefix=f"{self.name} goal rejected: ")
+            status = self.node.reject(exc, self.name, prefix=f"{self.name} goal rejected: ")
             code = getattr(self.glue.action_type.Result, "NO_VIAPOINTS_GIVEN", None) \
                 if isinstance(exc, _NoGoals) else None
             self._done(goal_handle, status, Path(header=status.header), None, code)

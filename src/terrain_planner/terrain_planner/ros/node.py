@@ -194,6 +194,26 @@ class _Inputs:
     max_markers: int
 
 
+@dataclass(frozen=True)
+class NodeInputs:
+    """The node's latest accepted inputs (:meth:`PlannerNode.inputs`).
+
+    Attributes
+    ----------
+    occupancy : world.OccupancyGrid or None
+    terrain : conversions.TerrainLayerData or None
+    mask : terrain.CostGrid or None
+        The mask's terrain costs, as read by ``terrain_mask_kind``.
+    versions : tuple of int
+        How many maps, terrain layers and masks were accepted.
+    """
+
+    occupancy: object
+    terrain: conv.TerrainLayerData | None
+    mask: object
+    versions: tuple
+
+
 #: The triggers of action requests (PlanRequest.trigger).
 ACTION_TRIGGERS = ("compute_path_to_pose", "compute_path_through_poses")
 
@@ -332,8 +352,9 @@ class PlannerNode(Node):
             if rclpy.ok(context=self.context):
                 self.get_logger().error(f"publishing planner_status failed: {exc}")
 
-    def _reject(self, exc: BaseException, what: str, prefix: str = "") -> PlannerStatus:
-        """Log one line and publish the status of an input that was refused; return it."""
+    def reject(self, exc: BaseException, what: str, prefix: str = "") -> PlannerStatus:
+        """Log one line and publish the status of an input that was refused; return it (the front
+        ends' way to answer a request the node never planned)."""
         with self._cv:
             frame = self._map_frame or ""
             heuristic = self._settings.heuristic
@@ -362,7 +383,7 @@ class PlannerNode(Node):
             self._replan_after_update("map")
         except Exception as exc:
             kept = "keeping the previous map" if self._occupancy is not None else "no map yet"
-            self._reject(exc, "map", prefix=f"map rejected ({kept}): ")
+            self.reject(exc, "map", prefix=f"map rejected ({kept}): ")
 
     def _on_terrain(self, msg: TerrainLayer) -> None:
         try:
@@ -382,7 +403,7 @@ class PlannerNode(Node):
             self._replan_after_update("terrain")
         except Exception as exc:
             kept = "keeping the previous terrain" if self._terrain is not None else "no terrain yet"
-            self._reject(exc, "terrain", prefix=f"terrain rejected ({kept}): ")
+            self.reject(exc, "terrain", prefix=f"terrain rejected ({kept}): ")
 
     def _on_mask(self, msg: OccupancyGridMsg) -> None:
         try:
@@ -404,7 +425,7 @@ class PlannerNode(Node):
             self._replan_after_update("terrain_mask")
         except Exception as exc:
             kept = "keeping the previous mask" if self._mask is not None else "no mask yet"
-            self._reject(exc, "terrain_mask", prefix=f"terrain_mask rejected ({kept}): ")
+            self.reject(exc, "terrain_mask", prefix=f"terrain_mask rejected ({kept}): ")
 
     def _on_start(self, msg, topic: str) -> None:
         try:
@@ -419,7 +440,7 @@ class PlannerNode(Node):
             if plan:
                 self._request_plan(topic)
         except Exception as exc:
-            self._reject(exc, topic, prefix=f"{topic} rejected: ")
+            self.reject(exc, topic, prefix=f"{topic} rejected: ")
 
     def _on_goal(self, msg: PoseStamped) -> None:
         try:
@@ -431,7 +452,7 @@ class PlannerNode(Node):
             self.get_logger().info(f"goal_pose: goal {fmt_tuple(goal)}")
             self._request_plan("goal_pose")
         except Exception as exc:
-            self._reject(exc, "goal_pose", prefix="goal_pose rejected: ")
+            self.reject(exc, "goal_pose", prefix="goal_pose rejected: ")
 
     def _replan_after_update(self, topic: str) -> None:
         with self._cv:
@@ -446,6 +467,23 @@ class PlannerNode(Node):
         """The latest start from ``start_pose`` / ``initialpose``: ((x, y, yaw), frame), or None."""
         with self._cv:
             return self._start
+
+    @property
+    def settings(self) -> PlannerSettings:
+        """The settings plans are made with now (rebuilt when parameters change)."""
+        with self._cv:
+            return self._settings
+
+    def inputs(self) -> NodeInputs:
+        """What the node holds now: its latest accepted map, terrain layer and mask, and their versions."""
+        with self._cv:
+            return NodeInputs(self._occupancy, self._terrain, None if self._mask is None else self._mask[2],
+                              tuple(self._versions))
+
+    @property
+    def status_publisher(self):
+        """The ``planner_status`` publisher (for its subscription count)."""
+        return self._status_pub
 
     def map_frame(self) -> str | None:
         """The frame of the latest map, or None before one."""
@@ -469,7 +507,7 @@ class PlannerNode(Node):
                 self._goal_waiting = False
                 start, goal = self._start, self._goal
         if missing is not None:
-            self._reject(missing, trigger)
+            self.reject(missing, trigger)
             return
         self.plan_request(trigger, start, [goal])
 
@@ -515,7 +553,7 @@ class PlannerNode(Node):
                                  tuple(self._versions), self._map_options, self._planner, self._settings,
                                  bool(self._values["publish_explored"]), int(self._values["max_explored_markers"]))
         if missing is not None:
-            status = self._reject(missing, trigger)
+            status = self.reject(missing, trigger)
             if on_done is not None:
                 on_done(Outcome(None, status, Path(header=status.header)))
             return None
