@@ -121,3 +121,10 @@ def test_planner_status(roundtrip):
         (0.125, 8.978, 13.467, 8.08)
     assert got.message == 'goal (10.0, 5.0) lies in an obstacle' and got.heuristic == 'dubins'
     assert (got.header.stamp.sec, got.header.stamp.nanosec) == (1234, 567)
+
+
+def test_every_reported_figure_is_a_planner_status_field():
+    from terrain_planner.result import FIELDS
+    from terrain_planner_msgs.msg import PlannerStatus
+    status_fields = set(PlannerStatus.get_fields_and_field_types())
+    assert {name for name, _ in FIELDS} <= status_fields

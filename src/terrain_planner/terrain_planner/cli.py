@@ -29,6 +29,7 @@ from .heuristics import HEURISTICS
 from .maps import one_line
 from .parameters import DEFAULT_MAX_CELLS
 from .planner import Planner, PlanResult, describe_levels
+from .result import report_of_error, report_of_plan, report_of_route
 from .routes import RouteResult, plan_route
 from .footprint import Footprint
 from .search import COST_MODELS
@@ -41,28 +42,21 @@ PAPER_SCENARIOS = ("exp1_open", "exp1_two_terrains", "exp1_three_terrains", "exp
 
 
 def result_json(result: PlanResult | None, scenario: Scenario, error: PlannerError | None = None) -> dict:
-    """The JSON object ``plan --json`` prints (units in the key names)."""
+    """The JSON object ``plan --json`` prints (units in the key names): the request's :class:`.result.Report`,
+    then what only a plan has."""
     s = scenario.settings
     if result is None:
-        return {"found": False, "status": error.status, "message": str(error), "scenario": scenario.name,
-                "heuristic": s.heuristic, "explored_states": error.explored_states,
-                "generated_states": error.generated_states, "levels": error.levels, "resolution": 0, "length_m": None,
-                "travel_time_s": None, "cost": None, "path": [], "states": []}
+        report = report_of_error(error, s.heuristic)
+        return {**report.json(), "scenario": scenario.name, "levels": error.levels, "path": [], "states": []}
     return {
-        "found": True, "status": "SUCCESS", "message": "path found", "scenario": scenario.name,
-        "length_m": result.length, "travel_time_s": result.travel_time, "cost": result.cost,
-        "explored_states": result.explored_states, "generated_states": result.generated_states,
-        "resolution": result.resolution, "heuristic": result.heuristic, "cost_model": s.cost_model,
+        **report_of_plan(result, "path found").json(), "scenario": scenario.name, "cost_model": s.cost_model,
         "heuristic_time_s": result.heuristic_time, "search_time_s": result.search_time,
-        "planning_time_s": result.planning_time, "step_m": result.step, "levels": result.levels,
-        "lattice_length_m": result.lattice_length, "lattice_cost": result.lattice_cost,
-        "optimize_time_s": result.optimize_time, "shot": result.shot, "words": result.words,
+        "step_m": result.step, "levels": result.levels, "shot": result.shot, "words": result.words,
         "paper_mode": s.paper_mode, "analytic_expansion": s.uses_shots, "optimize_path": s.optimizes,
         "continuous_curvature": result.continuous_curvature, "curvature_note": result.curvature_note,
         "max_curvature_rate": result.max_curvature_rate, "curvature": result.curvature.round(5).tolist(),
-        "motion_model": result.motion_model, "footprint": result.footprint, "cusps": result.cusps,
-        "direction": result.directions.tolist(), "reverse_length_m": result.reverse_length,
-        "path": result.path.round(4).tolist(),
+        "motion_model": result.motion_model, "footprint": result.footprint,
+        "direction": result.directions.tolist(), "path": result.path.round(4).tolist(),
         "states": [{"x": float(x), "y": float(y), "theta": float(t), "time_s": float(ts),
                     "action": int(result.actions[n]) if n < len(result.actions) else None}
                    for n, ((x, y, t), ts) in enumerate(zip(result.states, result.times))],
@@ -70,21 +64,22 @@ def result_json(result: PlanResult | None, scenario: Scenario, error: PlannerErr
 
 
 def route_json(route: RouteResult | None, scenario: Scenario, error: PlannerError | None = None) -> dict:
-    """The JSON object ``plan --route --json`` prints (units in the key names; matrix entries +inf as null)."""
+    """The JSON object ``plan --route --json`` prints (units in the key names; matrix entries +inf as null): the
+    route's :class:`.result.Report`, then what only a route has."""
+    s = scenario.settings
     base = {"scenario": scenario.name, "route": True, "goals": [list(g) for g in scenario.goals]}
     if route is None:
-        return {**base, "found": False, "status": error.status, "message": str(error), "order": None,
-                "leg_costs": None, "given_order_cost": None, "order_method": None, "cost": None,
-                "length_m": None, "path": [], "direction": []}
+        return {**report_of_error(error, s.search_heuristic).json(), **base, "order": None, "leg_costs": None,
+                "given_order_cost": None, "order_method": None, "path": [], "direction": []}
     estimate = None if route.estimate is None else \
         [[v if math.isfinite(v) else None for v in row] for row in route.estimate.tolist()]
+    report = report_of_route(route, s.vehicle.velocity, s.search_heuristic)
     return {
-        **base, "found": True, "status": "SUCCESS", "message": "route found",
+        **report.json(), "message": "route found", **base,
         "order": list(route.order), "leg_costs": list(route.leg_costs), "leg_lengths_m": list(route.leg_lengths),
         "given_order_cost": route.given_order_cost, "order_method": route.order_method,
         "candidate_order": None if route.candidate_order is None else list(route.candidate_order),
-        "candidate_cost": route.candidate_cost, "cost": route.cost, "length_m": route.length,
-        "cusps": route.cusps, "planning_time_s": route.planning_time, "estimate": estimate,
+        "candidate_cost": route.candidate_cost, "estimate": estimate,
         "path": route.path.round(4).tolist(), "direction": route.directions.tolist(),
     }
 

@@ -37,10 +37,10 @@ from std_msgs.msg import ColorRGBA, Header
 from terrain_planner_msgs.msg import PlannerStatus, TerrainLayer, TerrainRegion as TerrainRegionMsg
 from visualization_msgs.msg import Marker, MarkerArray
 
-from ..errors import InvalidInput, PlannerError, UnexpectedError, fmt, truncate
+from ..errors import InvalidInput, PlannerError, fmt, truncate
 from ..grids import GridGeometry
 from ..maps import MASK_KINDS, mask_costs
-from ..planner import describe_levels
+from ..result import Report, report_of_error, report_of_plan, report_of_route
 from ..terrain import CostGrid, TerrainModel, TerrainRegion, make_polygon, merge_terrain
 from ..world import OccupancyGrid, check_bounds
 from ..parameters import DEFAULT_MAX_CELLS  # the largest grid accepted by default [cells]
@@ -544,17 +544,18 @@ def _count(value) -> int:
     return int(min(max(int(value), 0), _UINT32_MAX))
 
 
-def status_from_result(result, heuristic: str, frame_id: str, stamp, message: str = "") -> PlannerStatus:
+def status_from_report(report: Report, frame_id: str, stamp) -> PlannerStatus:
+    """The ``PlannerStatus`` of a :class:`..result.Report`: field for field (counts clamped to uint32)."""
+    figures = report.figures()
+    for name in ("explored_states", "generated_states", "resolution", "cusps"):
+        figures[name] = _count(figures[name])
+    return PlannerStatus(header=_header(frame_id, stamp), code=status_code(report.status),
+                         message=truncate(report.message), **figures)
+
+
+def status_from_result(result, frame_id: str, stamp, message: str = "") -> PlannerStatus:
     """A SUCCESS ``PlannerStatus`` with the statistics of a ``PlanResult``."""
-    return PlannerStatus(
-        header=_header(frame_id, stamp), code=PlannerStatus.SUCCESS, message=message,
-        explored_states=_count(result.explored_states), generated_states=_count(result.generated_states),
-        resolution=_count(result.resolution), planning_time=float(result.planning_time),
-        path_length=float(result.length), path_cost=float(result.cost),
-        travel_time=float(result.travel_time), heuristic=str(result.heuristic or heuristic),
-        lattice_length=float(result.lattice_length), lattice_cost=float(result.lattice_cost),
-        optimize_time=float(result.optimize_time), cusps=_count(result.cusps),
-        reverse_length=float(result.reverse_length))
+    return status_from_report(report_of_plan(result, message), frame_id, stamp)
 
 
 #: Code -> name of every PlannerStatus constant, read from the message definition itself.
@@ -563,46 +564,26 @@ STATUS_NAMES = {getattr(PlannerStatus, name): name for name in dir(PlannerStatus
 
 
 def status_from_route(route, settings, frame_id: str, stamp) -> PlannerStatus:
-    """A SUCCESS ``PlannerStatus`` of a route (``routes.RouteResult``): its length and cost, and the
-    legs' counts summed; the message gives the order and each leg's cost."""
-    legs = route.legs
-    costs = ", ".join(f"{c:.3f}" for c in route.leg_costs)
-    given = "" if route.given_order_cost is None else f", given order {route.given_order_cost:.3f}"
-    message = (f"route through {len(legs)} goals in order {list(route.order)} ({route.order_method}{given}); "
-               f"leg costs {costs}")
-    return PlannerStatus(
-        header=_header(frame_id, stamp), code=PlannerStatus.SUCCESS, message=message,
-        explored_states=_count(sum(leg.explored_states for leg in legs)),
-        generated_states=_count(sum(leg.generated_states for leg in legs)),
-        resolution=_count(max(leg.resolution for leg in legs)), planning_time=float(route.planning_time),
-        path_length=float(route.length), path_cost=float(route.cost),
-        travel_time=float(route.length / settings.vehicle.velocity), heuristic=settings.search_heuristic,
-        lattice_length=float(sum(leg.lattice_length for leg in legs)),
-        lattice_cost=float(sum(leg.lattice_cost for leg in legs)),
-        optimize_time=float(sum(leg.optimize_time for leg in legs)), cusps=_count(route.cusps),
-        reverse_length=float(route.reverse_length))
+    """A SUCCESS ``PlannerStatus`` of a route (``routes.RouteResult``)."""
+    return status_from_report(report_of_route(route, settings.vehicle.velocity, settings.search_heuristic),
+                              frame_id, stamp)
 
 
-def status_code(exc: BaseException) -> int:
-    """The ``PlannerStatus`` code of an exception.
-
-    A core ``PlannerError`` names its code in ``status``; anything else is an
-    unexpected failure while reading the input and is reported as
-    INVALID_INPUT (the node also logs its traceback).
-    """
-    name = getattr(exc, "status", "INVALID_INPUT")
+def status_code(status) -> int:
+    """The ``PlannerStatus`` code of a status name, or of an exception (a core ``PlannerError`` names
+    its code in ``status``; anything else is an unexpected failure, reported as INVALID_INPUT)."""
+    name = status if isinstance(status, str) else getattr(status, "status", "INVALID_INPUT")
     return int(getattr(PlannerStatus, name, PlannerStatus.INVALID_INPUT))
 
 
 def status_from_error(exc: BaseException, heuristic: str, frame_id: str, stamp,
                       planning_time: float = 0.0, prefix: str = "") -> PlannerStatus:
-    """The ``PlannerStatus`` of a failure: the one place errors become codes.
+    """The ``PlannerStatus`` of a failure (:func:`..result.report_of_error`).
 
     Parameters
     ----------
     exc : BaseException
-        Usually a core ``PlannerError`` (``.status``, ``.explored_states``,
-        ``.generated_states``).
+        Usually a core ``PlannerError``.
     heuristic : str
         Heuristic of the settings in use.
     frame_id : str
@@ -612,13 +593,4 @@ def status_from_error(exc: BaseException, heuristic: str, frame_id: str, stamp,
     prefix : str
         Put before the exception text, e.g. ``"map rejected: "``.
     """
-    if not isinstance(exc, PlannerError):
-        exc = UnexpectedError("reading the input", exc)
-    text = str(exc)
-    if exc.levels:
-        text += f" ({describe_levels(exc.levels)})"
-    return PlannerStatus(
-        header=_header(frame_id, stamp), code=status_code(exc), message=truncate(prefix + text),
-        explored_states=_count(exc.explored_states), generated_states=_count(exc.generated_states),
-        resolution=0, planning_time=float(planning_time), path_length=0.0, path_cost=0.0,
-        travel_time=0.0, heuristic=str(heuristic))
+    return status_from_report(report_of_error(exc, heuristic, planning_time, prefix), frame_id, stamp)

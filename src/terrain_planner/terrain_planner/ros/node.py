@@ -677,7 +677,7 @@ class PlannerNode(Node):
                 f"explored {result.explored_states}, generated {result.generated_states}, "
                 f"{result.planning_time:.3f} s (heuristics {result.heuristic_time:.3f} s)")
             note = f"; {result.curvature_note}" if result.curvature_note else ""
-            status = conv.status_from_result(result, s.heuristic, frame, stamp, message=levels + note)
+            status = conv.status_from_result(result, frame, stamp, message=levels + note)
             path = conv.path_to_msg(result, frame, stamp)
         else:
             status = conv.status_from_route(route, s, frame, stamp)
