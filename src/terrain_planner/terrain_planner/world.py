@@ -263,6 +263,12 @@ class World:
             self._clear_maps[key] = mask.clear_within(reach + margin)
         return self._clear_maps[key]
 
+    def clear_caches(self) -> None:
+        """Forget the clearance maps and derived structures (as a new world would have none): for
+        timing a build from scratch."""
+        self._clear_maps.clear()
+        self.derived.clear()
+
     def inside_bounds(self, xs, ys) -> np.ndarray:
         """Whether points lie inside the world's bounds."""
         xmin, ymin, xmax, ymax = self.bounds
