@@ -113,8 +113,10 @@ def at_least(cases, floor, what):
 
 
 def _plan(world, start, goal, heuristic, **kwargs):
-    """The result, or the PlannerError's class."""
-    s = PlannerSettings(heuristic=heuristic, max_resolution=2, max_planning_time=10.0, **kwargs)
+    """The result, or the PlannerError's class.  The budget is far beyond any of these plans, so that
+    a loaded machine cannot turn a path into a TIMEOUT and lower a floor's count (9 of 13 once, in a
+    fresh clone's CI run beside other test runs, with 10 s)."""
+    s = PlannerSettings(heuristic=heuristic, max_resolution=2, max_planning_time=60.0, **kwargs)
     try:
         return Planner(s).plan(world, start, goal), s
     except PlannerError as exc:
