@@ -11,11 +11,11 @@
     wheelbase: 0.33
     max_steering_angle: 0.5235987755982988
     # Steering servo speed: the curvature changes by at most max_steering_rate / (v L) = 9.09 1/m^2 per metre.
-    # 3.0 rad/s is an estimate for the TXT-1's stock servo (README, "Continuous curvature"): measure yours.
+    # 3.0 rad/s is an estimate for the TXT-1's stock servo (docs/beyond_the_paper.md, "Continuous curvature"): measure yours.
     max_steering_rate: 3.0
     max_curvature_rate: 0.0        # the same bound in 1/m^2 directly; 0 = from max_steering_rate
     # The truck's outline (Nav2's format), robot frame: x forward, origin at the rear axle's centre.
-    # An estimate, not a measurement (README, "Footprint"): 0.48 x 0.36 m, overhangs 0.075 m. Measure yours.
+    # An estimate, not a measurement (docs/beyond_the_paper.md, "Footprint"): 0.48 x 0.36 m, overhangs 0.075 m. Measure yours.
     footprint: "[[0.405, 0.18], [0.405, -0.18], [-0.075, -0.18], [-0.075, 0.18]]"
     robot_radius: 0.0              # a round robot: set it with footprint "[]" (both set is refused)
     # Reverse gear: dubins = forward only (the paper); reeds_shepp adds reversing, each metre in reverse

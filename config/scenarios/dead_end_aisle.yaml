@@ -9,7 +9,7 @@ vehicle:
   velocity: 1.0
   wheelbase: 0.33
   max_steer: 0.5235987755982988
-  # TXT-1 outline estimate (README, "Footprint"): rear axle at the origin, x forward.
+  # TXT-1 outline estimate (docs/beyond_the_paper.md, "Footprint"): rear axle at the origin, x forward.
   footprint: [[0.405, 0.18], [0.405, -0.18], [-0.075, -0.18], [-0.075, 0.18]]
 start: [6.0, 2.0, 0.0]
 goal: [1.0, 1.0]

@@ -269,7 +269,7 @@ def cmd_reproduce(args) -> int:
     header = [
         "# Reproduction of Drews, Macharet and Campos, section IV",
         "",
-        "Ours: length [m]; time [s] as the paper counts it, (steps - 1) * dt (README, \"Reproduce the paper\");",
+        "Ours: length [m]; time [s] as the paper counts it, (steps - 1) * dt (docs/reproduce.md);",
         "cost = integral of the normalised terrain cost [m]; explored = states taken from the open list;",
         "generated = states put on it (the start included), which is what the paper's 'explored states'",
         "counts (31 = 1 + 3 x 10 in the open case). Paper: length / time and its explored-state figure.",

@@ -99,13 +99,13 @@ PARAMETERS: tuple[Param, ...] = (
           "phi_max [rad], in (0, pi/2); rho = L / tan(phi_max)", (0.001, 1.5707)),
     Param("max_steering_rate", "vehicle.max_steering_rate", _TXT1.max_steering_rate,
           "how fast the steering turns [rad/s]; the curvature may change by rate / (v L) per metre (9.09 1/m^2 "
-          "for the TXT-1, an estimate: README, \"Continuous curvature\")", (0.001, 1000.0)),
+          "for the TXT-1, an estimate: docs/beyond_the_paper.md, \"Continuous curvature\")", (0.001, 1000.0)),
     Param("max_curvature_rate", "vehicle.max_curvature_rate", _TXT1.max_curvature_rate,
           "that bound directly [1/m^2]; 0 = from max_steering_rate", (0.0, 10000.0)),
     Param("footprint", "vehicle.footprint", "[]",
           "the robot's outline in Nav2's format \"[[x, y], ...]\" [m], robot frame (x forward, origin at the rear "
-          "axle's centre); \"[]\" = use robot_radius. txt1.yaml sets the TXT-1's (an estimate: README, \"Footprint "
-          "and reverse gear\")"),
+          "axle's centre); \"[]\" = use robot_radius. txt1.yaml sets the TXT-1's (an estimate: "
+          "docs/beyond_the_paper.md, \"Footprint and reverse gear\")"),
     Param("robot_radius", "vehicle.robot_radius", _TXT1.robot_radius,
           "a round robot's radius [m] when footprint is \"[]\" (checked as the 16-gon round that circle); "
           "0 = a point", (0.0, 100.0)),
