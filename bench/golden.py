@@ -308,7 +308,7 @@ def _from_msg_plan(path: Path, mode: str) -> Callable[[], tuple]:
         if spec:
             mask_msg = conv.occupancy_to_msg(load_map(path.parent / spec["map"]).grid, "map")
             mask = conv.mask_cost_grid(conv.occupancy_from_msg(mask_msg), spec.get("kind", "speed_percent"))
-        terrain, _ = conv.terrain_model(None, mask)
+        terrain = conv.terrain_model(None, mask)
         w = sc.world
         world = World(None, (), occupancy, occupied_threshold=w.occupied_threshold, allow_unknown=w.allow_unknown,
                       terrain=terrain, inflation_radius=w.inflation_radius)

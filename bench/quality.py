@@ -34,7 +34,7 @@ sys.path.insert(0, str(HERE))
 
 import quality_worlds as qw  # noqa: E402
 
-from terrain_planner.dubins import shortest_length  # noqa: E402
+from terrain_planner.steering.dubins import shortest_length  # noqa: E402
 from terrain_planner.planner import Planner, PlannerSettings  # noqa: E402
 from terrain_planner.scenario import load_scenario  # noqa: E402
 

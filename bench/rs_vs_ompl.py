@@ -1,4 +1,4 @@
-"""OMPL's Reeds-Shepp distances for random pose pairs, as test data for terrain_planner.reeds_shepp.
+"""OMPL's Reeds-Shepp distances for random pose pairs, as test data for terrain_planner.steering.reeds_shepp.
 
 OMPL is never a dependency of the project: run this once in the scratch venv that has it, from
 the repository root::
@@ -8,7 +8,7 @@ the repository root::
 It writes test/data/reeds_shepp_ompl.json: rho [m] and one row per pair,
 ``[x0, y0, theta0, x1, y1, theta1, length]`` ([m], [rad], OMPL's ``ReedsSheppStateSpace(rho)
 .distance`` [m]).  test/test_core_reeds_shepp.py compares the project's own
-``rs_shortest_length`` with these rows and needs no OMPL.
+``shortest_length`` with these rows and needs no OMPL.
 
 Inputs are rounded to 4 decimals (so the file holds them exactly) and drawn from a seeded
 ``random.Random``: 1400 pairs with goals within 4 rho of the start (where the CCC, CCCC and CCSC

@@ -184,7 +184,7 @@ def world_from_messages(map_msg, terrain_msg):
     from terrain_planner.world import World
 
     occupancy = conv.occupancy_from_msg(map_msg)
-    terrain, _ = conv.terrain_model(conv.terrain_from_msg(terrain_msg), None)
+    terrain = conv.terrain_model(conv.terrain_from_msg(terrain_msg), None)
     return World(None, (), occupancy, terrain=terrain)
 
 
@@ -225,7 +225,7 @@ def scenario_map_case(path, name):
         started = time.perf_counter()
         occupancy = conv.occupancy_from_msg(map_msg)
         mask = conv.mask_cost_grid(conv.occupancy_from_msg(mask_msg), kind) if mask_msg is not None else None
-        terrain, _ = conv.terrain_model(None, mask)
+        terrain = conv.terrain_model(None, mask)
         w = scenario.world
         world = World(None, (), occupancy, occupied_threshold=w.occupied_threshold, allow_unknown=w.allow_unknown,
                       terrain=terrain, inflation_radius=w.inflation_radius)
@@ -333,18 +333,16 @@ def peak_memory_i4(name="field_100m_i4_only", footprint=False, motion_model="dub
         "from terrain_planner.planner import Planner, PlannerSettings\n"
         "from terrain_planner.heuristics import build_heuristic\n"
         "from terrain_planner.search import Budget, astar\n"
-        "from terrain_planner.vehicle import Lattice\n"
         "from terrain_planner.vehicle import VehicleParams\n"
         "occ, g, terrain, start, goal = field_100m()\n"
         "world = world_from(occ, g, terrain)\n"
         "s = PlannerSettings(vehicle=VehicleParams(footprint=%r), motion_model=%r)\n"
         "planner = Planner(s)\n"
-        "lat = s.lattice(4, start[2], min(s.sample_spacing, 0.09))\n"
+        "lat = planner.lattice(4, start[2], min(s.sample_spacing, 0.09))\n"
         "region = planner.goal_region(goal, lat)\n"
         "fp = planner._footprint_checker(world, lat.sample_spacing)\n"
-        "t = time.perf_counter(); h = build_heuristic(s.search_heuristic, world, lat, region)\n"
-        "o = astar(world, lat, region, h, start, Budget(600, 10**8), footprint=fp,"
-        " change_direction_penalty=s.change_direction_penalty if s.reverses else 0.0)\n"
+        "t = time.perf_counter(); h = build_heuristic(planner.motion.heuristic, world, lat, region)\n"
+        "o = astar(world, lat, region, h, start, Budget(600, 10**8), footprint=fp)\n"
         "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, o.explored, o.cost,"
         " time.perf_counter() - t)\n") % (str(HERE), TXT1_FOOTPRINT if footprint else (), motion_model)
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)

@@ -14,9 +14,11 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 from scipy.special import fresnel
 
-from terrain_planner.cc_paths import (
-    MAX_DELTA_MIN, Arc, CCPath, Clothoid, Straight, cc_paths, cc_shortest_path,
-    cc_shortest_path_to_point, cc_turn, cc_turn_geometry, cc_turn_length)
+from terrain_planner.steering.cc import MAX_DELTA_MIN, Arc, CCPath, Clothoid, Straight
+from terrain_planner.steering.cc import candidates as cc_paths
+from terrain_planner.steering.cc import cc_turn, cc_turn_geometry, cc_turn_length
+from terrain_planner.steering.cc import shortest_path as cc_shortest_path
+from terrain_planner.steering.cc import shortest_path_to_point as cc_shortest_path_to_point
 from terrain_planner.errors import InvalidInput
 
 KAPPA = math.tan(math.pi / 6) / 0.33          # TXT-1: rho = 0.5716 m
@@ -149,8 +151,9 @@ def assert_feasible(path, spacing=0.05):
         assert segs[0].kappa_start == 0.0 and abs(segs[-1].kappa_end) < 1e-12
     for a, b in zip(segs, segs[1:]):
         assert abs(a.kappa_end - b.kappa_start) < 1e-9 * max(1.0, k), (a, b)
-    poses, kappa = path.sample(spacing)
-    assert poses.shape == (len(kappa), 3)
+    samples = path.sample(spacing)
+    poses, kappa = samples.poses, samples.curvature
+    assert poses.shape == (len(kappa), 3) and samples.directions.tolist() == [1] * (len(poses) - 1)
     assert np.all(np.abs(kappa) <= k * (1 + EPS))
     assert np.all(np.abs(np.diff(kappa)) <= s * spacing * (1 + EPS) + EPS)
     steps = np.hypot(np.diff(poses[:, 0]), np.diff(poses[:, 1]))
@@ -188,7 +191,8 @@ def test_clothoid_end_matches_fresnel_and_quadrature(kappa0, sigma, length):
         assert end[:2] == pytest.approx((start[0] + c * lx - n * ly,
                                          start[1] + n * lx + c * ly), abs=1e-12)
     # every sample lies on the curve too
-    poses, kappa = CCPath(start, (seg,), 10.0, 1e5).sample(length / 7)
+    samples = CCPath(start, (seg,), 10.0, 1e5).sample(length / 7)
+    poses, kappa = samples.poses, samples.curvature
     for pose, k, s in zip(poses, kappa, np.linspace(0, length, len(poses))):
         ref = integrate_segment(start, kappa0, sigma, s)
         assert tuple(pose) == pytest.approx(ref, abs=1e-9)
@@ -330,7 +334,8 @@ def test_all_words_occur():
 
 def test_samples_are_a_consistent_curve():
     path = cc_shortest_path((0.0, 0.0, 0.3), (1.5, 1.0, -2.5), KAPPA, 3.0)
-    poses, kappa = path.sample(0.01)
+    samples = path.sample(0.01)
+    poses, kappa = samples.poses, samples.curvature
     assert tuple(poses[0]) == path.start and tuple(poses[-1]) == path.end
     for junction in path.junctions:
         assert np.any(np.all(poses == np.array(junction), axis=1))
@@ -342,7 +347,7 @@ def test_samples_are_a_consistent_curve():
     turn_rate = np.diff(poses[:, 2]) / steps
     assert np.max(np.abs(turn_rate - 0.5 * (kappa[1:] + kappa[:-1]))) < 1e-3
     # coarse spacing still includes every junction and stays within it
-    coarse, _ = path.sample(10.0)
+    coarse = path.sample(10.0).poses
     assert len(coarse) == len(path.segments) + 1
 
 
@@ -406,7 +411,8 @@ def test_goal_equal_to_start(sigma):
     for goal in (start, (1.0, -2.0, 0.5 + 2 * math.pi)):
         path = cc_shortest_path(start, goal, KAPPA, sigma)
         assert path.length == 0.0 and path.segments == () and path.word == ""
-        poses, kappa = path.sample(0.1)
+        samples = path.sample(0.1)
+        poses, kappa = samples.poses, samples.curvature
         assert poses.tolist() == [list(start)] and kappa.tolist() == [0.0]
         assert path.end == start
     # every candidate still reaches it (the others are full loops)

@@ -19,11 +19,13 @@ import shapely
 
 from core_helpers import box, region
 from terrain_planner.connections import ConnectionChecker, piece_lengths
-from terrain_planner.dubins import DubinsPath, dubins_words
+from terrain_planner.steering.dubins import DubinsPath
+from terrain_planner.steering.dubins import candidates as dubins_words
 from terrain_planner.footprint import Footprint, FootprintChecker
 from terrain_planner.grids import GridGeometry
-from terrain_planner.reeds_shepp import RSPath
+from terrain_planner.steering.reeds_shepp import RSPath
 from terrain_planner.terrain import CostGrid, TerrainModel
+from terrain_planner.vehicle import MotionModel, VehicleParams
 from terrain_planner.world import OccupancyGrid, World
 
 RHO = 1.0          # turning radius [m]
@@ -79,7 +81,7 @@ def test_raster_walls_and_the_world_edge_refuse_a_connection():
 
 def test_arc_lengths_of_the_pieces_are_exact_on_arcs_and_straights():
     path = DubinsPath((1.0, 2.0, 0.3), "LSR", (1.3, 0.7, 2.9), RHO)
-    poses = path.sample(SPACING)
+    poses = path.sample(SPACING).poses
     lengths = piece_lengths(poses)
     assert lengths.sum() == pytest.approx(path.length, rel=1e-12)
     # On an arc each piece is rho x its heading change, not its (shorter) chord.
@@ -131,7 +133,8 @@ def test_a_free_connection_costs_arc_length_times_the_terrain_at_each_chords_mid
 
 def test_reverse_pieces_and_cusps_pay_their_penalties():
     world = open_world()
-    checker = ConnectionChecker(world, REACH, SPACING, reverse_penalty=2.0, change_direction_penalty=0.5)
+    penalties = MotionModel.named("reeds_shepp", VehicleParams(), reverse_penalty=2.0, change_direction_penalty=0.5)
+    checker = ConnectionChecker(world, REACH, SPACING, motion=penalties)
     # 2 m forward, 1 m back along a right arc, 1.5 m forward: 2 cusps, 1 m in reverse.
     path = RSPath((3.0, 5.0, 0.0), "SRS", (2.0, -1.0, 1.5), RHO)
     assert path.reverse_length == pytest.approx(1.0) and path.cusps == 2

@@ -1,4 +1,4 @@
-"""Exact Dubins steering (terrain_planner.dubins).
+"""Exact Dubins steering (terrain_planner.steering.dubins).
 
 The brute-force references here share no code with the module: they drive the
 car with their own forward model (rotation about the arc centre) and search
@@ -10,13 +10,13 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq, least_squares
 
-from terrain_planner.dubins import (WORDS, DubinsPath, dubins_words, shortest_length,
-                                    shortest_length_to_point, shortest_path,
-                                    shortest_path_to_point)
+from terrain_planner.steering.dubins import WORDS, DubinsPath, shortest_length, shortest_length_to_point
+from terrain_planner.steering.dubins import candidates as dubins_words
+from terrain_planner.steering.dubins import shortest_path, shortest_path_to_point
 from terrain_planner.errors import InvalidInput
 
 STEER = {"L": 1, "S": 0, "R": -1}
@@ -280,9 +280,11 @@ def test_shortest_path_samples(problem, spacing_in_rho):
     start, goal, rho = problem
     path = shortest_path(start, goal, rho)
     spacing = spacing_in_rho * rho
-    poses, curvature = path.sample_with_curvature(spacing)
-    assert np.array_equal(poses, path.sample(spacing))
-    assert poses.shape == (len(curvature) + 1, 3)
+    samples = path.sample(spacing)
+    # Per interval: a pose carries the curvature of what follows it, the last one what precedes it.
+    poses, curvature = samples.poses, samples.curvature[:-1]
+    assert poses.shape == (len(samples.curvature), 3) and samples.directions.tolist() == [1] * len(curvature)
+    assert len(curvature) == 0 or samples.curvature[-1] == curvature[-1]
     # Endpoints: exact start, end bit for bit, goal up to rounding.
     assert tuple(poses[0]) == tuple(float(v) for v in start)
     assert tuple(poses[-1]) == path.end
@@ -337,6 +339,11 @@ def test_shortest_is_the_best_word_and_no_shorter_than_the_chord(problem):
 @given(problems())
 def test_brute_force_sweep_finds_nothing_shorter(problem):
     start, goal, rho = problem
+    # The sweep accepts ends within 1e-9 of the goal, so a goal that close to the start is the start
+    # to it (length ~0), where the exact solver owes a loop (hypothesis draws such goals from the
+    # constants in the code, e.g. dx = dy = 1e-12).
+    turn = math.remainder(goal[2] - start[2], 2 * math.pi)
+    assume(math.hypot(goal[0] - start[0], goal[1] - start[1]) > 1e-8 * rho or abs(turn) > 1e-8)
     found = brute_force_length(start, goal, rho)
     assert math.isfinite(found), "the sweep found no path at all: the reference is broken"
     assert shortest_path(start, goal, rho).length <= found + LENGTH_TOL
@@ -418,8 +425,8 @@ def test_fixed_cases(rho):
     # goal = start: the empty path.
     path = shortest_path(start, start, rho)
     assert (path.word, path.lengths, path.length) == ("", (), 0.0)
-    poses, curvature = path.sample_with_curvature(0.1)
-    assert poses.shape == (1, 3) and curvature.shape == (0,)
+    samples = path.sample(0.1)
+    assert samples.poses.shape == (1, 3) and samples.curvature.shape == (1,) and samples.directions.shape == (0,)
     # Straight ahead.
     path = shortest_path(start, (5.0, 0.0, 0.0), rho)
     assert path.word == "S" and path.length == pytest.approx(5.0, abs=1e-12)
@@ -473,7 +480,7 @@ def test_point_paths_reach_the_point_and_are_cs_or_cc(problem):
     assert all(s > 0.0 for s in path.lengths)
     end = path.end
     assert abs(end[0] - point[0]) < END_TOL and abs(end[1] - point[1]) < END_TOL
-    poses = path.sample(0.1 * rho)
+    poses = path.sample(0.1 * rho).poses
     assert np.max(np.abs(poses[-1, :2] - point)) < END_TOL
     assert np.all(circumradii(poses[:, :2], 1e-4 * rho) >= rho * (1 - 1e-6))
     assert path.length >= math.hypot(point[0] - start[0], point[1] - start[1]) - END_TOL
@@ -604,8 +611,8 @@ def test_bad_spacing_raises(spacing):
     path = shortest_path((0, 0, 0), (3, 1, 1), 1.0)
     with pytest.raises(InvalidInput, match="spacing"):
         path.sample(spacing)
-    with pytest.raises(InvalidInput, match="spacing"):
-        path.sample_with_curvature(spacing)
+    with pytest.raises(InvalidInput, match="step"):
+        path.positions(spacing)
 
 
 @pytest.mark.parametrize("word, lengths", [("LXL", (1.0, 1.0, 1.0)), ("LS", (1.0,)),

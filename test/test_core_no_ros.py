@@ -8,12 +8,15 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "terrain_planner" / "terrain_planner"
 #: Every module of the package is core except the ros/ subpackage (structural: a new module is core
-#: unless it is put there).
-CORE = sorted(m.name for m in pkgutil.iter_modules([str(PACKAGE)]) if not m.ispkg and m.name != "__main__")
+#: unless it is put there), subpackages' modules included (e.g. ``steering.dubins``).
+SUBPACKAGES = sorted(m.name for m in pkgutil.iter_modules([str(PACKAGE)]) if m.ispkg and m.name != "ros")
+CORE = sorted([m.name for m in pkgutil.iter_modules([str(PACKAGE)]) if not m.ispkg and m.name != "__main__"]
+              + SUBPACKAGES + [f"{p}.{m.name}" for p in SUBPACKAGES for m in pkgutil.iter_modules([str(PACKAGE / p)])])
 
 
 def test_the_core_list_is_found_not_written():
-    assert {"footprint", "reeds_shepp", "search", "planner", "dubins", "worker", "parameters"} <= set(CORE)
+    assert {"footprint", "steering.reeds_shepp", "search", "planner", "steering.dubins", "steering.cc", "worker",
+            "parameters"} <= set(CORE)
     ros_side = {m.name for m in pkgutil.iter_modules([str(PACKAGE / "ros")])}
     assert {"node", "conversions", "scenario_publisher", "demo"} <= ros_side
     assert not ros_side & set(CORE)

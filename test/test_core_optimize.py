@@ -17,11 +17,14 @@ import pytest
 from core_helpers import box, region, world_with
 from terrain_planner import optimize
 from terrain_planner.connections import ConnectionChecker
-from terrain_planner.dubins import DubinsPath
 from terrain_planner.optimize import PathOptimizer, Piece
-from terrain_planner.planner import Planner, PlannerSettings, dubins_steering, reeds_shepp_steering
-from terrain_planner.reeds_shepp import RSPath
+from terrain_planner.planner import Planner, PlannerSettings
+from terrain_planner.steering import Dubins as dubins_steering
+from terrain_planner.steering import ReedsShepp as reeds_shepp_steering
+from terrain_planner.steering.dubins import DubinsPath
+from terrain_planner.steering.reeds_shepp import RSPath
 from terrain_planner.validation import validate_path
+from terrain_planner.vehicle import MotionModel, VehicleParams
 
 SPACING = 0.05     # the checker's sample spacing [m]
 START, GOAL = (1.0, 5.0, 0.0), (10.5, 5.5, 0.0)
@@ -79,7 +82,7 @@ def check_chain(out, given, world, reach, rho, free_end):
         assert same_pose(a.path.end, b.path.start, 1e-6), (a.path, b.path)
     for piece in out:
         assert fresh.cost_of(piece.path)[1] == pytest.approx(piece.cost, rel=1e-9, abs=1e-12), piece.path
-    path = np.concatenate([out[0].path.sample(SPACING)[:1]] + [p.path.sample(SPACING)[1:] for p in out])
+    path = np.concatenate([out[0].path.sample(SPACING).poses[:1]] + [p.path.sample(SPACING).poses[1:] for p in out])
     problems = validate_path(path, START, end[:2], 1e-6, rho, world, max_gap=SPACING + 1e-6)
     assert not problems, "\n".join(f"{v.kind} @{v.index}: {v.detail}" for v in problems)
 
@@ -180,7 +183,8 @@ def test_gear_changes_are_charged_so_the_chain_never_gets_dearer():
     chain's total (pieces and junctions) never rises, and a needless cusp is taken out."""
     world = world_with(obstacles=[box(6, 0, 7, 3)])
     rho, step = 1.0, 0.5
-    checker = ConnectionChecker(world, step, SPACING, reverse_penalty=2.0, change_direction_penalty=1.0)
+    penalties = MotionModel.named("reeds_shepp", VehicleParams(), reverse_penalty=2.0, change_direction_penalty=1.0)
+    checker = ConnectionChecker(world, step, SPACING, motion=penalties)
 
     def junction(a, b):
         signs = [[1 if v > 0 else -1 for v in p.lengths if v != 0] for p in (a, b)]
@@ -198,6 +202,6 @@ def test_gear_changes_are_charged_so_the_chain_never_gets_dearer():
     assert total(out, junction) <= total(pieces, junction) + 1e-9
     assert same_pose(out[0].path.start, pieces[0].path.start) and same_pose(out[-1].path.end, pieces[-1].path.end)
     assert total(out, junction) == pytest.approx(6.0, abs=1e-6)     # straight ahead: 6 m, no cusp
-    fresh = ConnectionChecker(world, step, SPACING, reverse_penalty=2.0, change_direction_penalty=1.0)
+    fresh = ConnectionChecker(world, step, SPACING, motion=penalties)
     for piece in out:
         assert fresh.cost_of(piece.path)[1] == pytest.approx(piece.cost, rel=1e-9)

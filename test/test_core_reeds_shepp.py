@@ -1,4 +1,4 @@
-"""Exact Reeds-Shepp steering (terrain_planner.reeds_shepp).
+"""Exact Reeds-Shepp steering (terrain_planner.steering.reeds_shepp).
 
 References: OMPL's ``ReedsSheppStateSpace`` distances for 2000 pose pairs,
 precomputed by bench/rs_vs_ompl.py into test/data/reeds_shepp_ompl.json (OMPL
@@ -17,12 +17,15 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from terrain_planner.dubins import (STEERING, _advance, shortest_length, shortest_length_to_point,
-                                    shortest_path)
 from terrain_planner.errors import InvalidInput
-from terrain_planner.reeds_shepp import (FAMILY_WORDS, RSPath, rs_shortest_length,
-                                         rs_shortest_length_to_point, rs_shortest_path,
-                                         rs_shortest_path_to_point, rs_words)
+from terrain_planner.steering import STEERING, advance
+from terrain_planner.steering.dubins import shortest_length, shortest_length_to_point, shortest_path
+from terrain_planner.steering.reeds_shepp import FAMILY_WORDS, RSPath
+from terrain_planner.steering.reeds_shepp import candidates as rs_words
+from terrain_planner.steering.reeds_shepp import shortest_length as rs_shortest_length
+from terrain_planner.steering.reeds_shepp import shortest_length_to_point as rs_shortest_length_to_point
+from terrain_planner.steering.reeds_shepp import shortest_path as rs_shortest_path
+from terrain_planner.steering.reeds_shepp import shortest_path_to_point as rs_shortest_path_to_point
 
 END_TOL = 1e-9        # [m] and [rad]
 OMPL_DATA = Path(__file__).parent / "data" / "reeds_shepp_ompl.json"
@@ -41,10 +44,10 @@ def pose_error(a, b):
 
 
 def integrate(path):
-    """End pose of a path, segment by segment with the Dubins module's closed-form step."""
+    """End pose of a path, segment by segment with the steering package's closed-form step."""
     pose = path.start
     for letter, length in zip(path.word, path.lengths):
-        pose = _advance(*pose, STEERING[letter], length, path.rho)
+        pose = advance(*pose, STEERING[letter], length, path.rho)
     return pose
 
 
@@ -283,7 +286,7 @@ def test_a_goal_within_the_tolerances_of_the_start_is_the_empty_path():
         path = rs_shortest_path((1.0, 2.0, 0.3), goal, 0.8)
         assert (path.word, path.lengths) == ("", ())
         assert rs_shortest_length((1.0, 2.0, 0.3), goal, 0.8) == 0.0
-        assert path.sample(0.1).shape == (1, 3)
+        assert path.sample(0.1).poses.shape == (1, 3)
         assert path.cusps == 0 and path.directions == () and path.length == 0.0
     # Just beyond: a tiny path, not a loop.
     for goal in [(1.0 + 1e-7, 2.0, 0.3), (1.0, 2.0 + 1e-7, 0.3), (1.0, 2.0, 0.3 + 1e-7)]:
@@ -319,10 +322,11 @@ def test_samples(problem, spacing_in_rho):
     start, goal, rho = problem
     path = rs_shortest_path(start, goal, rho)
     spacing = spacing_in_rho * rho
-    poses, kappa = path.sample_with_curvature(spacing)
-    poses2, directions = path.sample_with_directions(spacing)
-    assert np.array_equal(poses, path.sample(spacing)) and np.array_equal(poses, poses2)
+    samples = path.sample(spacing)
+    # Per interval: a pose carries the curvature of what follows it, the last one what precedes it.
+    poses, kappa, directions = samples.poses, samples.curvature[:-1], samples.directions
     assert poses.shape == (len(kappa) + 1, 3) and directions.shape == kappa.shape
+    assert len(kappa) == 0 or samples.curvature[-1] == kappa[-1]
     assert tuple(poses[0]) == tuple(float(v) for v in start)
     assert tuple(poses[-1]) == path.end
     assert pose_error(poses[-1], goal) <= END_TOL
@@ -330,7 +334,7 @@ def test_samples(problem, spacing_in_rho):
     rows = {tuple(p) for p in poses}
     pose = path.start
     for letter, length in zip(path.word, path.lengths):
-        pose = _advance(*pose, STEERING[letter], length, rho)
+        pose = advance(*pose, STEERING[letter], length, rho)
         assert pose in rows
     # Directions and curvature per interval, run by run, match the segments.
     def runs(values):
@@ -365,7 +369,8 @@ def test_samples(problem, spacing_in_rho):
 
 def test_three_point_turn_samples():
     turn = rs_shortest_path((2.0, -1.0, 0.4), (2.0, -1.0, 0.4 + math.pi), 1.0)
-    poses, directions = turn.sample_with_directions(0.1)
+    samples = turn.sample(0.1)
+    poses, directions = samples.poses, samples.directions
     assert list(np.unique(directions)) == [-1, 1]
     changes = np.flatnonzero(directions[1:] != directions[:-1]) + 1
     assert len(changes) == 2
@@ -373,7 +378,7 @@ def test_three_point_turn_samples():
     ends = []
     pose = turn.start
     for letter, length in zip(turn.word, turn.lengths):
-        pose = _advance(*pose, STEERING[letter], length, 1.0)
+        pose = advance(*pose, STEERING[letter], length, 1.0)
         ends.append(pose)
     assert [tuple(poses[i]) for i in changes] == ends[:2]
     assert np.max(np.abs(np.diff(poses[:, 2]))) <= 0.1 + 1e-12
@@ -508,7 +513,7 @@ def test_bad_spacing_raises(spacing):
     with pytest.raises(InvalidInput):
         path.sample(spacing)
     with pytest.raises(InvalidInput):
-        path.sample_with_directions(spacing)
+        path.positions(spacing)
 
 
 @pytest.mark.parametrize("word, lengths", [("LX", (1, 1)), ("LS", (1,)), ("L", (float("nan"),)),

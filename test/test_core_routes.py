@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from core_helpers import assert_valid, box, world_with
-from terrain_planner.dubins import shortest_length_to_point
+from terrain_planner.steering.dubins import shortest_length_to_point
 from terrain_planner.errors import GoalInCollision, InvalidInput, PlanningCanceled
 from terrain_planner.planner import Planner, PlannerSettings
 from terrain_planner.routes import (EXACT_GOALS, HEURISTIC_METHOD, MAX_GOALS, cost_matrix, exact_order,

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from terrain_planner.errors import InvalidInput
-from terrain_planner.vehicle import ACTIONS, Lattice, VehicleParams, arc_points
+from terrain_planner.vehicle import ACTIONS, Lattice, MotionModel, VehicleParams, arc_points
 
 TXT1 = VehicleParams(1.0, 0.33, math.pi / 6)
 
@@ -79,7 +79,7 @@ def test_reeds_shepp_primitives_back_along_the_same_arcs(level):
     """Each reverse primitive ends where driving its forward twin from the end pose would come back
     to the start: it is the same arc, driven backwards, with the heading the robot's throughout."""
     fwd = Lattice(TXT1, level, heading_offset=0.2)
-    rs = Lattice(TXT1, level, heading_offset=0.2, motion_model="reeds_shepp", reverse_penalty=2.0)
+    rs = Lattice(TXT1, level, heading_offset=0.2, motion=MotionModel.named("reeds_shepp", TXT1, reverse_penalty=2.0))
     assert [p.direction for p in rs.motions] == [1, 1, 1, -1, -1, -1]
     assert rs.cost_factors == (1.0, 1.0, 1.0, 2.0, 2.0, 2.0)
     np.testing.assert_array_equal(rs.primitives[:, :3], fwd.primitives)
@@ -100,9 +100,9 @@ def test_reeds_shepp_primitives_back_along_the_same_arcs(level):
 
 def test_bad_motion_models_and_penalties_are_refused():
     with pytest.raises(InvalidInput, match="motion_model"):
-        Lattice(TXT1, 1, motion_model="omni")
+        MotionModel.named("omni", TXT1)
     with pytest.raises(InvalidInput, match="reverse_penalty"):
-        Lattice(TXT1, 1, motion_model="reeds_shepp", reverse_penalty=0.5)
+        MotionModel.named("reeds_shepp", TXT1, reverse_penalty=0.5)
 
 
 def test_footprint_or_radius_not_both():

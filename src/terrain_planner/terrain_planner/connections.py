@@ -28,8 +28,9 @@ import math
 import numpy as np
 import shapely
 
-from .dubins import STEERING, _advance as advance
 from .grids import cell_indices
+from .steering import SteeringPath
+from .vehicle import MotionModel
 from .world import World
 
 
@@ -68,20 +69,22 @@ class ConnectionChecker:
     footprint : FootprintChecker, optional
         Checks the robot's swept footprint between samples; a point robot
         without it.
-    reverse_penalty : float
-        Cost factor of pieces driven in reverse (>= 1).
-    change_direction_penalty : float
-        Cost of each cusp inside a connection [m].
+    motion : MotionModel, optional
+        Its ``reverse_penalty`` is the cost factor of pieces driven in
+        reverse, its ``change_direction_penalty`` the cost of each cusp inside
+        a connection [m]; without it, reversing costs nothing extra.
     """
 
     def __init__(self, world: World, reach: float, spacing: float, footprint=None,
-                 reverse_penalty: float = 1.0, change_direction_penalty: float = 0.0) -> None:
+                 motion: MotionModel | None = None) -> None:
         self.world = world
         self.reach = float(reach)
         self.spacing = float(spacing)
         self.footprint = footprint
-        self.reverse_penalty = float(reverse_penalty)
-        self.change_direction_penalty = float(change_direction_penalty)
+        self.motion = motion
+        # Read in every cost: plain floats, looked up once.
+        self._reverse_factor = 1.0 if motion is None else motion.reverse_penalty
+        self._cusp = 0.0 if motion is None else motion.change_direction_penalty
         margin = 0.0 if footprint is None else footprint.margin
         self.clear = world.clear_map(self.reach, margin=margin)
         # Clear within one piece: optimised paths run close to obstacles, where the reach-wide map
@@ -101,21 +104,15 @@ class ConnectionChecker:
         self.checked = 0
         self.free = 0
 
-    def sample(self, connection) -> np.ndarray:
-        """A connection's poses at this checker's spacing, (M, 3) [m, m, rad]."""
-        out = connection.sample(self.spacing)
-        return out[0] if isinstance(out, tuple) else out
+    def cost_of(self, connection: SteeringPath) -> tuple[np.ndarray, float]:
+        """A connection's poses at this checker's spacing, (M, 3) [m, m, rad], and its cost
+        (:meth:`cost`), penalties included when it drives in reverse."""
+        samples = connection.sample(self.spacing)
+        if connection.reverse_length > 0:
+            return samples.poses, self.cost(samples.poses, connection.length, samples.directions)
+        return samples.poses, self.cost(samples.poses, connection.length)
 
-    def cost_of(self, connection) -> tuple[np.ndarray, float]:
-        """A connection's poses at this checker's spacing and its cost (:meth:`cost`), penalties
-        included when it drives in reverse."""
-        if getattr(connection, "reverse_length", 0.0) > 0:  # only Reeds-Shepp paths reverse
-            poses, directions = connection.sample_with_directions(self.spacing)
-            return poses, self.cost(poses, connection.length, directions)
-        poses = self.sample(connection)
-        return poses, self.cost(poses, connection.length)
-
-    def surely_blocked(self, connection) -> bool:
+    def surely_blocked(self, connection: SteeringPath) -> bool:
         """A cheap first look: whether poses about a reach apart along it already hit an obstacle.
 
         False does not mean free (:meth:`cost` decides); it saves sampling a long connection
@@ -127,7 +124,7 @@ class ConnectionChecker:
         index, flags = self.clear.index, self.clear.flags
         near_x, near_y = [], []
         # A few dozen points: plain Python beats numpy's per-call cost here.
-        for x, y in _points_along(connection, self.reach):
+        for x, y in connection.positions(self.reach):
             if not (xmin <= x <= xmax and ymin <= y <= ymax):
                 return True
             i = index(x, y)
@@ -148,9 +145,10 @@ class ConnectionChecker:
             The path's exact length [m]: the pieces' lengths are scaled to it
             (on clothoids the chord-and-turn estimate is short by ~1e-7).
         directions : numpy.ndarray, optional
-            (M - 1,) +1 / -1 per piece: reverse pieces cost ``reverse_penalty``
-            times their terrain cost, and each change of direction
-            ``change_direction_penalty``.  Forward throughout when omitted.
+            (M - 1,) +1 / -1 per piece: reverse pieces cost the motion model's
+            ``reverse_penalty`` times their terrain cost, and each change of
+            direction its ``change_direction_penalty``.  Forward throughout when
+            omitted.
         """
         self.checked += 1
         if len(poses) < 2:
@@ -184,8 +182,8 @@ class ConnectionChecker:
         extra = 0.0
         if directions is not None:
             directions = np.asarray(directions)
-            lengths = np.where(directions < 0, lengths * self.reverse_penalty, lengths)
-            extra = self.change_direction_penalty * int(np.count_nonzero(directions[1:] != directions[:-1]))
+            lengths = np.where(directions < 0, lengths * self._reverse_factor, lengths)
+            extra = self._cusp * int(np.count_nonzero(directions[1:] != directions[:-1]))
         if self._uniform:
             total = float(lengths.sum()) * self._default
         else:
@@ -204,26 +202,3 @@ class ConnectionChecker:
         if total < math.inf:
             self.free += 1
         return total
-
-
-def _points_along(connection, step: float):
-    """Positions (x [m], y [m]) along a connection at most ``step`` apart (arc length), ends included.
-
-    Dubins paths (``word``, ``lengths``, ``rho``) are walked in closed form with the Dubins module's
-    own segment step; anything else is sampled by its own ``sample``.
-    """
-    if not hasattr(connection, "rho"):
-        out = connection.sample(step)
-        return (out[0] if isinstance(out, tuple) else out)[:, :2].tolist()
-    x, y, theta = connection.start
-    rho = connection.rho
-    points = [(x, y)]
-    for letter, length in zip(connection.word, connection.lengths):
-        if length <= 0.0:
-            continue
-        n = max(1, math.ceil(length / step))
-        steer = STEERING[letter]
-        for k in range(1, n + 1):
-            points.append(advance(x, y, theta, steer, length * k / n, rho)[:2])
-        x, y, theta = advance(x, y, theta, steer, length, rho)
-    return points

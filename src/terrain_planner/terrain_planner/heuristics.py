@@ -37,10 +37,14 @@ import numpy as np
 
 from .errors import InvalidInput
 from .grids import cell_index, cell_indices
+from .steering import wrap_angle
 from .vehicle import ACTIONS, Lattice, arc_points
 from .world import World
 
 HEURISTICS = ("manhattan", "dubins", "reeds_shepp", "chebyshev", "none")
+#: The car-like neighbourhoods (paper fig. 2): the directions each of the three full-lock actions is
+#: driven in, forward (+1) and backward (-1).
+NEIGHBOURHOODS = {"dubins": (1,), "reeds_shepp": (1, -1)}
 
 
 @dataclass(frozen=True)
@@ -139,7 +143,7 @@ class GoalRegion:
         inside = (np.abs(np.asarray(x) - self.x) <= self.half_width) & \
                  (np.abs(np.asarray(y) - self.y) <= self.half_width)
         if self.heading is not None and theta is not None:
-            err = np.abs((np.asarray(theta) - self.heading + math.pi) % (2 * math.pi) - math.pi)
+            err = np.abs(wrap_angle(np.asarray(theta) - self.heading))
             inside &= err <= self.heading_tolerance + 1e-9
         return inside
 
@@ -172,7 +176,7 @@ class GoalRegion:
         if self.heading is None:
             return layers
         centre = layers * 2 * math.pi / grid.n_headings
-        err = np.abs((centre - self.heading + math.pi) % (2 * math.pi) - math.pi)
+        err = np.abs(wrap_angle(centre - self.heading))
         return layers[err <= self.heading_tolerance + math.pi / grid.n_headings + 1e-9]
 
 
@@ -292,9 +296,10 @@ def _moves(name: str, grid: CellGrid, lattice: Lattice, with_factors: bool = Fal
         Three (M, K) int arrays, indexed [move, heading k of the node reached]:
         the heading of the node the move starts from, and its column and row
         displacement from start to end.  With ``with_factors``, a fourth:
-        (M,) each move's cost factor, the lattice's ``reverse_penalty`` on the
-        backward moves when the lattice itself reverses (a forward-only
-        lattice, the paper's, leaves them at 1).
+        (M,) each move's cost factor: 1 forward, the lattice's motion model's
+        :attr:`.vehicle.MotionModel.backward_factor` backward (its
+        ``reverse_penalty`` when it reverses; 1 for a forward-only car, the
+        paper's).
     """
     K = grid.n_headings
     k = np.arange(K)
@@ -304,7 +309,8 @@ def _moves(name: str, grid: CellGrid, lattice: Lattice, with_factors: bool = Fal
                  np.array([[di] * K for di, _ in shifts]),
                  np.array([[dj] * K for _, dj in shifts]))
         return moves + (np.ones(4),) if with_factors else moves
-    backward = lattice.reverse_penalty if lattice.motion_model == "reeds_shepp" else 1.0
+    directions = NEIGHBOURHOODS[name]
+    backward = lattice.motion.backward_factor
     rho = lattice.vehicle.min_turning_radius
     # Cell displacement of each action from each (absolute) heading layer.
     disp = np.zeros((K, len(ACTIONS), 2), dtype=np.int64)
@@ -314,17 +320,18 @@ def _moves(name: str, grid: CellGrid, lattice: Lattice, with_factors: bool = Fal
             disp[layer, a_index] = np.rint(end[:2] / grid.dx)
     from_heading, di, dj, factors = [], [], [], []
     for a_index, action in enumerate(ACTIONS):
-        start = (k - action) % K  # forward: start layer turns into layer k
-        from_heading.append(start)
-        di.append(disp[start, a_index, 0])
-        dj.append(disp[start, a_index, 1])
-        factors.append(1.0)
-        if name == "reeds_shepp":  # the same action driven backwards
-            back_start = (k + action) % K
-            from_heading.append(back_start)
-            di.append(-disp[k, a_index, 0])
-            dj.append(-disp[k, a_index, 1])
-            factors.append(backward)
+        for direction in directions:
+            if direction > 0:
+                start = (k - action) % K  # forward: start layer turns into layer k
+                from_heading.append(start)
+                di.append(disp[start, a_index, 0])
+                dj.append(disp[start, a_index, 1])
+                factors.append(1.0)
+            else:  # the same action driven backwards
+                from_heading.append((k + action) % K)
+                di.append(-disp[k, a_index, 0])
+                dj.append(-disp[k, a_index, 1])
+                factors.append(backward)
     moves = (np.array(from_heading), np.array(di), np.array(dj))
     return moves + (np.array(factors),) if with_factors else moves
 

@@ -29,11 +29,10 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import Callable
-
 import numpy as np
 
 from .connections import ConnectionChecker
+from .steering import Steering, SteeringPath
 
 
 @dataclass
@@ -42,41 +41,17 @@ class Piece:
 
     Attributes
     ----------
-    path : object
-        A steering path with ``start``, ``end``, ``length`` [m] and
-        ``sample(spacing)`` (e.g. a :class:`.dubins.DubinsPath`).
+    path : SteeringPath
+        A steering path (e.g. a :class:`.steering.dubins.DubinsPath`).
     poses : numpy.ndarray
         (M, 3) its samples at the checker's spacing (x [m], y [m], theta [rad]).
     cost : float
         Its terrain cost [normalised m].
     """
 
-    path: object
+    path: SteeringPath
     poses: np.ndarray
     cost: float
-
-
-@dataclass(frozen=True)
-class Steering:
-    """The exact connections the optimiser may use.
-
-    Attributes
-    ----------
-    to_pose : callable
-        ``(start, goal) -> list of paths`` between poses (x [m], y [m], theta
-        [rad]), shortest first: every candidate worth trying (for Dubins, all
-        six words, since the shortest one is often the one that collides).
-    to_point : callable
-        ``(start, point) -> list of paths`` from a pose to a point (x [m],
-        y [m]), any final heading, shortest first.
-    """
-
-    to_pose: Callable
-    to_point: Callable
-    #: Optional ``(start, goal) -> length [m]`` and ``(start, point) -> length`` of the shortest
-    #: connection, cheaper than building the candidates: the refinement's first test.
-    pose_length: Callable | None = None
-    point_length: Callable | None = None
 
 
 class PathOptimizer:
@@ -86,6 +61,8 @@ class PathOptimizer:
     ----------
     checker : ConnectionChecker
     steering : Steering
+        The exact connections it may use (:mod:`.steering`): every candidate is tried, shortest
+        first, since the shortest one is often the one that collides.
     free_end_heading : bool
         Whether the path's last pose may end with any heading.
     deadline : float
@@ -111,10 +88,10 @@ class PathOptimizer:
         self.tried = 0
         self.kept = 0
 
-    def piece(self, path) -> Piece | None:
-        """A checked piece for a steering path, or None when it collides (or the path is None, or the
-        deadline has passed: nothing is checked after it)."""
-        if path is None or self.out_of_time() or self.checker.surely_blocked(path):
+    def piece(self, path: SteeringPath) -> Piece | None:
+        """A checked piece for a steering path, or None when it collides (or the deadline has passed:
+        nothing is checked after it)."""
+        if self.out_of_time() or self.checker.surely_blocked(path):
             return None
         poses, cost = self.checker.cost_of(path)
         return Piece(path, poses, cost) if cost < math.inf else None
@@ -185,8 +162,7 @@ class PathOptimizer:
                 poses.append(tuple(piece.path.end))
                 cumulative.append(cumulative[-1] + piece.cost)
                 continue
-            samples = piece.path.sample(spacing)
-            samples = samples[0] if isinstance(samples, tuple) else samples
+            samples = piece.path.sample(spacing).poses
             steps = len(samples) - 1
             for k in range(1, steps + 1):
                 poses.append(tuple(float(v) for v in samples[k]))
@@ -244,16 +220,16 @@ class PathOptimizer:
         return None
 
     def _shortest(self, start, end, last: bool) -> float:
-        """Length of the shortest connection [m] (0 when the steering cannot say cheaply)."""
-        steering = self.steering
+        """Length of the shortest connection [m]: no candidate is shorter."""
         if last and self.free_end:
-            return steering.point_length(start, end[:2]) if steering.point_length else 0.0
-        return steering.pose_length(start, end) if steering.pose_length else 0.0
+            return self.steering.length_to_point(start, end[:2])
+        return self.steering.length(start, end)
 
-    def _connect(self, start, end, last: bool):
+    def _connect(self, start, end, last: bool) -> list:
+        """The candidate connections, shortest first (to the end's point when the last heading is free)."""
         if last and self.free_end:
-            return self.steering.to_point(start, end[:2])
-        return self.steering.to_pose(start, end)
+            return self.steering.candidates_to_point(start, end[:2])
+        return self.steering.candidates(start, end)
 
     def _try(self, start, end, last: bool, budget: float, candidates=None, slack: float = -1e-9,
              extra=None) -> Piece | None:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -20,14 +21,13 @@ from .errors import (GoalInCollision, GoalOutsideMap, GridTooLarge, InvalidInput
                      StartInCollision, StartOutsideMap, fmt_tuple)
 from .heuristics import HEURISTICS, CellGrid, GoalRegion, Heuristic, build_heuristic
 from .connections import ConnectionChecker
-from .cc_paths import cc_paths, cc_shortest_path_to_point
-from .dubins import (DubinsPath, dubins_words, shortest_length, shortest_length_to_point,
-                     shortest_path_to_point)
 from .footprint import FootprintChecker
-from .reeds_shepp import RSPath, rs_shortest_length, rs_shortest_length_to_point, rs_shortest_path_to_point, rs_words
-from .optimize import PathOptimizer, Piece, Steering
+from .optimize import PathOptimizer, Piece
 from .search import COST_MODELS, Budget, Shots, astar
-from .vehicle import MOTION_MODELS, Lattice, VehicleParams, arc_points, wrap_angle
+from .steering import ContinuousCurvature, wrap_angle
+from .steering.dubins import DubinsPath
+from .steering.reeds_shepp import RSPath
+from .vehicle import Lattice, MotionModel, VehicleParams, arc_points
 from .world import World
 
 
@@ -77,7 +77,7 @@ class PlannerSettings:
     continuous_curvature : bool
         Publish a continuous-curvature path: clothoid turns within the
         curvature rate of ``vehicle`` (beyond the paper, its future work; see
-        :mod:`.cc_paths`).  Where no collision-free one exists, the Dubins
+        :mod:`.steering.cc`).  Where no collision-free one exists, the Dubins
         path is kept and ``PlanResult.curvature_note`` says why.
     refine_grid_states : int
         Once a level finds a path, the next finer level is searched too, and
@@ -145,15 +145,7 @@ class PlannerSettings:
                     value < low or (value == low and not inclusive):
                 sign = ">=" if inclusive else ">"
                 raise InvalidInput(f"{name} must be a finite number {sign} {low}, got {value!r}")
-        if self.motion_model not in MOTION_MODELS:
-            raise InvalidInput(f"motion_model must be one of {', '.join(MOTION_MODELS)}, got {self.motion_model!r}")
-        if not isinstance(self.reverse_penalty, (int, float)) or not (
-                math.isfinite(self.reverse_penalty) and self.reverse_penalty >= 1):
-            raise InvalidInput(f"reverse_penalty must be a finite number >= 1, got {self.reverse_penalty!r}")
-        if not isinstance(self.change_direction_penalty, (int, float)) or not (
-                math.isfinite(self.change_direction_penalty) and self.change_direction_penalty >= 0):
-            raise InvalidInput(f"change_direction_penalty must be a finite number >= 0 m, "
-                               f"got {self.change_direction_penalty!r}")
+        self.motion  # the motion model, built here once: it checks motion_model and the penalties
         if self.goal_heading_tolerance > math.pi:
             raise InvalidInput(f"goal_heading_tolerance must be <= pi rad, got {self.goal_heading_tolerance}")
 
@@ -167,10 +159,15 @@ class PlannerSettings:
         """Whether the path is optimised after the search (on and not paper mode)."""
         return self.optimize_path and not self.paper_mode
 
+    @cached_property
+    def motion(self) -> MotionModel:
+        """The motion model these settings describe (:meth:`.vehicle.MotionModel.from_settings`)."""
+        return MotionModel.from_settings(self)
+
     @property
     def reverses(self) -> bool:
         """Whether the car may reverse (``reeds_shepp`` and not paper mode)."""
-        return self.motion_model == "reeds_shepp" and not self.paper_mode
+        return self.motion.reverses
 
     @property
     def footprint(self):
@@ -182,13 +179,7 @@ class PlannerSettings:
     def search_heuristic(self) -> str:
         """The heuristic built: ``heuristic``, except that a reversing car's ``dubins`` becomes the
         paper's ``reeds_shepp`` neighbourhood (the forward-only wavefront overestimates backing up)."""
-        return "reeds_shepp" if self.reverses and self.heuristic == "dubins" else self.heuristic
-
-    def lattice(self, level: int, heading_offset: float = 0.0, sample_spacing: float | None = None) -> Lattice:
-        """The motion lattice of a level, with these settings' primitives."""
-        return Lattice(self.vehicle, level, heading_offset,
-                       self.sample_spacing if sample_spacing is None else sample_spacing,
-                       "reeds_shepp" if self.reverses else "dubins", self.reverse_penalty)
+        return self.motion.heuristic
 
     @property
     def smooths(self) -> bool:
@@ -236,8 +227,10 @@ class PlanResult:
         wall time), ``cost`` (None without a path) and ``outcome`` (``path``,
         ``NO_PATH`` or the status that stopped it).
     tree : numpy.ndarray
-        (G, 4) parent state and action of every generated state, for drawing
-        the explored arcs (level that produced the path).
+        (G, 5) parent state and primitive of every generated state, for drawing
+        the explored arcs (level that produced the path): the parent's x [m],
+        y [m], theta [rad], the primitive's steering and its signed length in
+        lattice steps (+1 / -1 forward / reverse for the paper's actions).
     heuristic_time, search_time, planning_time : float
         [s], over all levels.
     step : float
@@ -324,8 +317,8 @@ class PlanResult:
     def explored_arcs(self, samples: int = 6) -> np.ndarray:
         """Every generated primitive as a polyline, (G, samples + 1, 2) [m]."""
         out = np.empty((len(self.tree), samples + 1, 2))
-        for n, (x, y, theta, steering, direction) in enumerate(self.tree):
-            out[n] = arc_points(theta, int(steering), direction * self.step, self.rho, samples)[:, :2] + (x, y)
+        for n, (x, y, theta, steering, steps) in enumerate(self.tree):
+            out[n] = arc_points(theta, steering, steps * self.step, self.rho, samples)[:, :2] + (x, y)
         return out
 
 
@@ -335,10 +328,17 @@ class Planner:
     Parameters
     ----------
     settings : PlannerSettings
+    motion : MotionModel, optional
+        How the car moves; the settings' model (:attr:`PlannerSettings.motion`) by default.  Another
+        model (other primitives, say) plans with the settings' budgets, goal and paths alike.
     """
 
-    def __init__(self, settings: PlannerSettings | None = None) -> None:
+    def __init__(self, settings: PlannerSettings | None = None, motion: MotionModel | None = None) -> None:
         self.settings = settings or PlannerSettings()
+        #: The motion model every level plans with.
+        self.motion = self.settings.motion if motion is None else motion
+        if not isinstance(self.motion, MotionModel):
+            raise InvalidInput(f"motion must be a MotionModel, got {type(self.motion).__name__}")
         # Heuristics per level, for one world and goal: a new start replans without rebuilding them.
         self._cache_world: World | None = None
         self._cache_key = None
@@ -352,9 +352,14 @@ class Planner:
             return False
         if CellGrid.for_world(world, Lattice(s.vehicle, level + 1)).size > s.refine_grid_states:
             return False
-        target = goal if s.goal_heading else goal[:2]
-        bound = Shots(target, s.vehicle.min_turning_radius, None, reverse=s.reverses).lower_bound(start)
+        bound = self.motion.lower_bound(start, goal if s.goal_heading else goal[:2])
         return best[0].cost > bound * (1 + Shots.tolerance)
+
+    def lattice(self, level: int, heading_offset: float = 0.0, sample_spacing: float | None = None) -> Lattice:
+        """The motion lattice of a level, with this planner's motion model."""
+        s = self.settings
+        return Lattice(s.vehicle, level, heading_offset, s.sample_spacing if sample_spacing is None else sample_spacing,
+                       self.motion)
 
     def goal_region(self, goal, lattice: Lattice) -> GoalRegion:
         """The goal region of one level for a goal (x, y[, theta])."""
@@ -401,8 +406,8 @@ class Planner:
         if footprint is not None:
             _check_footprint_endpoints(footprint, start, goal, s.goal_heading, s.goal_heading_tolerance)
         key = (goal[:2], goal[2:] if s.goal_heading else (), s.goal_tolerance,
-               s.goal_heading_tolerance, s.search_heuristic, s.vehicle, s.sample_spacing,
-               s.reverse_penalty if s.reverses else None)
+               s.goal_heading_tolerance, self.motion.heuristic, self.motion.backward_factor, s.vehicle,
+               s.sample_spacing)
         if world is not self._cache_world or key != self._cache_key:
             self._cache_world, self._cache_key, self._cache = world, key, {}
         levels: list[dict] = []
@@ -411,7 +416,7 @@ class Planner:
         last_error: PlannerError | None = None
         first_found = 0
         for level in range(1, s.max_resolution + 1):
-            lattice = s.lattice(level, start[2], spacing)
+            lattice = self.lattice(level, start[2], spacing)
             budget.level = level
             region = self.goal_region(goal, lattice)
             stats = {"level": level, "found": False, "explored": 0, "generated": 0, "heuristic_time": 0.0,
@@ -428,19 +433,17 @@ class Planner:
                         "allows (about 50 bytes a state)")
                 heuristic = self._cache.get(level)
                 if heuristic is None:
-                    heuristic = build_heuristic(s.search_heuristic, world, lattice, region, budget.check)
+                    heuristic = build_heuristic(self.motion.heuristic, world, lattice, region, budget.check)
                     self._cache[level] = heuristic
                     stats["heuristic_time"] = heuristic.build_time
                     total_heur += heuristic.build_time
                 shots = None
                 if s.uses_shots:
                     target = (goal[0], goal[1], goal[2]) if region.heading is not None else (goal[0], goal[1])
-                    shots = Shots(target, s.vehicle.min_turning_radius,
-                                  self._checker(world, lattice, footprint), reverse=s.reverses,
-                                  change_direction_penalty=s.change_direction_penalty)
+                    shots = Shots(target, self._checker(world, lattice, footprint), self.motion)
                 sweeps = None if footprint is None else self._sweeps(world, footprint, lattice)
                 outcome = astar(world, lattice, region, heuristic, start, budget, s.cost_model, shots,
-                                footprint, s.change_direction_penalty if s.reverses else 0.0, sweeps)
+                                footprint, sweeps)
             except PlannerError as exc:
                 _close_level(stats, before, budget)
                 stats["outcome"] = exc.status
@@ -471,6 +474,7 @@ class Planner:
             error.levels = levels
             raise error
         outcome, lattice = best
+        motion = self.motion
         rho = s.vehicle.min_turning_radius
         states = outcome.states.copy()
         states[:, 2] = wrap_angle(states[:, 2])
@@ -489,26 +493,26 @@ class Planner:
             # The search has checked and costed every piece already (by the same rule, rounded up);
             # a cusp where two pieces meet is counted once the chain is final.
             cusp_at = np.r_[False, _junction_cusps(pieces)]
-            chain = [Piece(p.path, None, float(c) - (s.change_direction_penalty if cusp else 0.0))
+            chain = [Piece(p.path, None, float(c) - (motion.change_direction_penalty if cusp else 0.0))
                      for p, c, cusp in zip(pieces, outcome.piece_costs, cusp_at)]
             final = chain
             if s.optimizes:
-                steering = reeds_shepp_steering(rho) if s.reverses else dubins_steering(rho)
-                junction = _cusp_cost(s.change_direction_penalty) if s.reverses else None
-                optimizer = PathOptimizer(checker, steering, not s.goal_heading, budget.deadline, cancel, junction)
+                optimizer = PathOptimizer(checker, motion.steering, not s.goal_heading, budget.deadline, cancel,
+                                          motion.junction)
                 final = optimizer.run(chain)
-            if s.smooths and any(_drives_reverse(p.path) for p in final):
+            if s.smooths and any(p.path.reverse_length > 0 for p in final):
                 cc_note = ("continuous curvature is built for forward driving only: the path reverses, so "
                            "its Reeds-Shepp arcs are published")
             elif s.smooths:
-                smoother = PathOptimizer(checker, cc_steering(s.vehicle), not s.goal_heading, budget.deadline, cancel)
+                smoothing = ContinuousCurvature(1.0 / rho, s.vehicle.curvature_rate)
+                smoother = PathOptimizer(checker, smoothing, not s.goal_heading, budget.deadline, cancel)
                 # A clothoid turn runs kappa_max / sigma_max [m] on each clothoid: two turns' worth
                 # is what a connection may add beyond the 3 % slack.
                 clothoid = 1.0 / (rho * s.vehicle.curvature_rate)
                 smooth, cc_note = smoother.rebuild(final, allowance=4 * clothoid)
                 if smooth is not None:
                     final, continuous = smooth, True
-            cost = sum(p.cost for p in final) + s.change_direction_penalty * int(_junction_cusps(final).sum())
+            cost = sum(p.cost for p in final) + motion.change_direction_penalty * int(_junction_cusps(final).sum())
             optimize_time = time.perf_counter() - started
             if cancel is not None and cancel.is_set():  # a cancel that came while optimising still cancels
                 budget.check()
@@ -522,7 +526,7 @@ class Planner:
             states=states, actions=outcome.actions,
             times=np.arange(n_steps + 1) * lattice.dt,
             path=path, length=length, cost=cost, travel_time=length / s.vehicle.velocity,
-            resolution=lattice.level, heuristic=s.search_heuristic,
+            resolution=lattice.level, heuristic=motion.heuristic,
             explored_states=budget.expansions, generated_states=budget.generated,
             levels=levels, tree=outcome.tree, heuristic_time=total_heur,
             search_time=total_search, planning_time=budget.elapsed(), step=lattice.step, rho=rho,
@@ -532,7 +536,7 @@ class Planner:
             continuous_curvature=continuous, max_curvature_rate=s.vehicle.curvature_rate,
             curvature_note=cc_note, directions=np.r_[directions, directions[-1:]] if len(directions) else
             np.ones(len(path), dtype=np.int64), cusps=int(np.count_nonzero(np.diff(directions))),
-            motion_model="reeds_shepp" if s.reverses else "dubins",
+            motion_model=motion.name,
             footprint=None if footprint is None else s.footprint.vertices)
 
     def _footprint_checker(self, world: World, spacing: float):
@@ -558,11 +562,15 @@ class Planner:
         return world.derived[key]
 
     def _checker(self, world: World, lattice: Lattice, footprint) -> ConnectionChecker:
-        """The connection checker of a level (:func:`_checker`), with the footprint and penalties."""
-        s = self.settings
-        return ConnectionChecker(world, lattice.step, _checker_spacing(lattice, s.path_spacing), footprint,
-                                 s.reverse_penalty if s.reverses else 1.0,
-                                 s.change_direction_penalty if s.reverses else 0.0)
+        """The connection checker of a level: its reach and its samples' spacing as the search's, the
+        footprint, the motion model's penalties.
+
+        The published path is sampled at the same spacing, so its polyline is the one that was checked
+        (between samples an arc bulges up to (ds^2 / 8) / rho past its chord, 0.4 mm here: a polyline
+        sampled elsewhere could touch what the checked one missed).
+        """
+        return ConnectionChecker(world, lattice.reach, _checker_spacing(lattice, self.settings.path_spacing),
+                                 footprint, self.motion)
 
 
 def reverse_length(path: np.ndarray, directions: np.ndarray | None) -> float:
@@ -581,66 +589,27 @@ def reverse_length(path: np.ndarray, directions: np.ndarray | None) -> float:
     return float(steps[np.asarray(directions)[:-1] < 0].sum())
 
 
-def dubins_steering(rho: float) -> Steering:
-    """Exact Dubins connections of turning radius ``rho`` [m]: every word, shortest first."""
-    return Steering(lambda a, b: sorted(dubins_words(a, b, rho), key=lambda w: w.length),
-                    lambda a, p: [shortest_path_to_point(a, p, rho)],
-                    lambda a, b: shortest_length(a, b, rho), lambda a, p: shortest_length_to_point(a, p, rho))
-
-
-def reeds_shepp_steering(rho: float) -> Steering:
-    """Exact Reeds-Shepp connections of turning radius ``rho`` [m] (reverse allowed), shortest first."""
-    return Steering(lambda a, b: rs_words(a, b, rho), lambda a, p: [rs_shortest_path_to_point(a, p, rho)],
-                    lambda a, b: rs_shortest_length(a, b, rho), lambda a, p: rs_shortest_length_to_point(a, p, rho))
-
-
-def cc_steering(vehicle: VehicleParams) -> Steering:
-    """Continuous-curvature connections (:mod:`.cc_paths`) within the vehicle's curvature and its rate."""
-    kappa, sigma = 1.0 / vehicle.min_turning_radius, vehicle.curvature_rate
-
-    def to_point(a, p):
-        path = cc_shortest_path_to_point(a, p, kappa, sigma)
-        return [] if path is None else [path]
-    return Steering(lambda a, b: cc_paths(a, b, kappa, sigma), to_point)
-
-
 def lattice_pieces(outcome, lattice: Lattice) -> list[Piece]:
-    """The search's path as exact pieces: one single-segment Dubins path per forward primitive (a
-    Reeds-Shepp one per reverse primitive), then the shot."""
+    """The search's path as exact pieces: one single-segment path per primitive, of the primitive's
+    own radius (rho over its steering) and length, Dubins forward and Reeds-Shepp in reverse, then
+    the shot."""
     rho = lattice.vehicle.min_turning_radius
-    letters = {-1: "R", 0: "S", 1: "L"}
-    directions = outcome.directions if outcome.directions is not None else np.ones(len(outcome.actions))
-    pieces = [Piece(DubinsPath((float(x), float(y), float(t)), letters[int(a)], (lattice.step,), rho)
-                    if d > 0 else RSPath((float(x), float(y), float(t)), letters[int(a)], (-lattice.step,), rho),
-                    None, 0.0)
-              for (x, y, t), a, d in zip(outcome.states[:-1], outcome.actions, directions)]
+    pieces = []
+    for (x, y, t), a in zip(outcome.states[:-1], outcome.primitives):
+        prim, length = lattice.motions[a], lattice.lengths[a]
+        letter = "L" if prim.steering > 0 else "R" if prim.steering < 0 else "S"
+        radius = rho / abs(prim.steering) if prim.steering else rho
+        start = (float(x), float(y), float(t))
+        pieces.append(Piece(DubinsPath(start, letter, (length,), radius) if prim.direction > 0 else
+                            RSPath(start, letter, (-length,), radius), None, 0.0))
     if outcome.shot is not None and outcome.shot.word:
         pieces.append(Piece(outcome.shot, None, 0.0))
     return pieces
 
 
-def _drives_reverse(path) -> bool:
-    """Whether an exact path has a reverse segment (only Reeds-Shepp paths have any)."""
-    return getattr(path, "reverse_length", 0.0) > 0
-
-
-def _first_last_direction(path) -> tuple[int, int]:
-    """Direction (+1 / -1) of a path's first and last non-empty segment (+1 for forward-only types)."""
-    signs = [1 if length > 0 else -1 for length in getattr(path, "lengths", ()) if length != 0]
-    return (signs[0], signs[-1]) if signs else (0, 0)
-
-
-def _cusp_cost(penalty: float):
-    """The optimiser's joint cost: ``penalty`` [m] where the direction changes between two paths."""
-    def junction(a, b) -> float:
-        last, first = _first_last_direction(a)[1], _first_last_direction(b)[0]
-        return penalty if last and first and last != first else 0.0
-    return junction
-
-
 def _junction_cusps(pieces) -> np.ndarray:
     """(len - 1,) whether the direction changes where piece k meets piece k + 1."""
-    ends = [_first_last_direction(p.path) for p in pieces]
+    ends = [p.path.end_directions for p in pieces]
     flags, last = [], 0
     for first, final in ends:
         if first:
@@ -651,44 +620,25 @@ def _junction_cusps(pieces) -> np.ndarray:
     return np.array(flags[1:], dtype=bool)
 
 
-def _checker(world: World, lattice: Lattice, path_spacing: float) -> ConnectionChecker:
-    """The connection checker of a level, for a point robot: its action length and its samples'
-    spacing, as the search's (:meth:`Planner._checker` adds the footprint and penalties).
-
-    The published path is sampled at the same spacing, so its polyline is the one that was checked
-    (between samples an arc bulges up to (ds^2 / 8) / rho past its chord, 0.4 mm here: a polyline
-    sampled elsewhere could touch what the checked one missed).
-    """
-    return ConnectionChecker(world, lattice.step, _checker_spacing(lattice, path_spacing))
-
-
 def _checker_spacing(lattice: Lattice, path_spacing: float) -> float:
     """The search's sample spacing on its actions [m] (or ``path_spacing`` if finer)."""
-    # Slightly above step / n, so a single action sampled at it gets exactly the search's n pieces.
-    return min(lattice.step / lattice.samples_per_action * (1 + 1e-9), path_spacing)
+    # Slightly above reach / n, so an action sampled at it gets exactly the search's n pieces.
+    return min(lattice.reach / lattice.samples_per_action * (1 + 1e-9), path_spacing)
 
 
 def _sample_chain(paths, spacing: float, first: np.ndarray, with_directions: bool = False):
     """Poses along a chain of exact paths, at most ``spacing`` apart [m] (headings wrapped), and the
-    curvature at each pose [1/m]; where a Dubins path's curvature jumps (at its junctions) a pose
-    takes the curvature of what follows it.  With ``with_directions``, also the direction of travel
-    (+1 / -1) of each interval between poses."""
+    curvature at each pose [1/m]; where a path's curvature jumps (a Dubins path's junctions, or
+    where two paths meet) a pose takes the curvature of what follows it.  With ``with_directions``,
+    also the direction of travel (+1 / -1) of each interval between poses."""
     poses, kappas, dirs, end = [np.asarray(first, dtype=float)[:1]], [], [], 0.0
     for path in paths:
-        if hasattr(path, "sample_motion"):  # Reeds-Shepp: curvature and direction per interval, one sampling
-            samples, direction, kappa = path.sample_motion(spacing)
-            end = kappa[-1] if len(kappa) else end
-        elif hasattr(path, "sample_with_curvature"):  # Dubins: one curvature per interval, forward
-            samples, kappa = path.sample_with_curvature(spacing)
-            end = kappa[-1] if len(kappa) else end
-            direction = np.ones(len(samples) - 1, dtype=np.int64)
-        else:  # continuous curvature: one value per pose, forward
-            samples, at_poses = path.sample(spacing)
-            kappa, end = at_poses[:-1], at_poses[-1]
-            direction = np.ones(len(samples) - 1, dtype=np.int64)
-        dirs.append(np.asarray(direction, dtype=np.int64))
-        poses.append(samples[1:])
-        kappas.append(kappa)
+        samples = path.sample(spacing)
+        if len(samples.poses) > 1:  # an empty path keeps the curvature of what came before
+            end = samples.curvature[-1]
+        dirs.append(samples.directions)
+        poses.append(samples.poses[1:])
+        kappas.append(samples.curvature[:-1])
     out = np.concatenate(poses)
     out[:, 2] = wrap_angle(out[:, 2])
     curvature = np.concatenate(kappas + [np.array([end])])

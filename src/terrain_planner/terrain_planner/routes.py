@@ -20,9 +20,9 @@ Visiting order (``optimize_order``)
    heading for row 0, at goal i's heading for row i + 1 when ``settings.goal_heading`` (the robot
    arrives there near that heading), and minimised over all heading layers otherwise (the arrival
    heading is not known before the leg is planned).  L is a lower bound on the length of any path
-   from the from-pose to goal j's point: from the start, the exact Dubins distance to the point
-   (:func:`.dubins.shortest_length_to_point`, or :func:`.reeds_shepp.rs_shortest_length_to_point`
-   when the car may reverse); from a goal, whose arrival heading is not known exactly (even with
+   from the from-pose to goal j's point: from the start, the exact distance to the point of the
+   planner's motion model (:meth:`.vehicle.MotionModel.lower_bound`: Dubins, or Reeds-Shepp when
+   the car may reverse); from a goal, whose arrival heading is not known exactly (even with
    ``goal_heading`` it is only within the tolerance), the straight-line distance, which is the
    Dubins distance minimised over headings.  Terrain costs are normalised to >= 1 per metre
    and reversing only costs more, so L also bounds the cost of a leg that ends on the goal point;
@@ -49,11 +49,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dubins import shortest_length_to_point
 from .errors import InvalidInput, PlannerError, PlanningCanceled
 from .heuristics import build_heuristic
 from .planner import Planner, reverse_length
-from .reeds_shepp import rs_shortest_length_to_point
 from .search import Budget
 from .world import World
 
@@ -227,8 +225,9 @@ def cost_matrix(planner: Planner, world: World, start, goals, cancel=None) -> np
     Parameters
     ----------
     planner : Planner
-        Its settings give the heuristic, the level-1 lattice and the goal
-        regions (as :meth:`.planner.Planner.plan` builds them).
+        Its motion model and settings give the heuristic, the level-1 lattice,
+        the goal regions (as :meth:`.planner.Planner.plan` builds them) and the
+        lower bound.
     world : World
     start : sequence of float
         (x [m], y [m], theta [rad]).
@@ -256,11 +255,10 @@ def cost_matrix(planner: Planner, world: World, start, goals, cancel=None) -> np
     start = _checked_start(start)
     goals = _checked_goals(goals, s.goal_heading)
     n = len(goals)
-    rho = s.vehicle.min_turning_radius
-    to_point = rs_shortest_length_to_point if s.reverses else shortest_length_to_point
+    motion = planner.motion
     # The planner's level-1 lattice; the wavefront does not depend on its heading offset.
     spacing = min(s.sample_spacing, 0.9 * world.finest_resolution)
-    lattice = s.lattice(1, start[2], spacing)
+    lattice = planner.lattice(1, start[2], spacing)
     # Where each leg may start: the start's pose (heading known exactly), or a goal's position with
     # the heading it is reached near (goal_heading) or None (unknown until the leg is planned).
     froms = [start] + [(g[0], g[1], g[2] if s.goal_heading else None) for g in goals]
@@ -268,7 +266,7 @@ def cost_matrix(planner: Planner, world: World, start, goals, cancel=None) -> np
     for j, goal in enumerate(goals):
         budget = Budget(s.max_planning_time, s.max_iterations, cancel)
         try:
-            h = build_heuristic(s.search_heuristic, world, lattice, planner.goal_region(goal, lattice), budget.check)
+            h = build_heuristic(motion.heuristic, world, lattice, planner.goal_region(goal, lattice), budget.check)
         except PlannerError as exc:
             raise type(exc)(f"cost matrix, wavefront of goal {j}: {exc}", explored_states=exc.explored_states,
                             generated_states=exc.generated_states) from exc
@@ -281,7 +279,7 @@ def cost_matrix(planner: Planner, world: World, start, goals, cancel=None) -> np
             else:
                 wave = float(h.at(x, y, theta))
             if r == 0:
-                bound = to_point(start, goal[:2], rho)
+                bound = motion.lower_bound(start, goal[:2])
             else:
                 # A goal is reached only within goal_heading_tolerance of its heading: the
                 # straight line is the bound that holds for every arrival heading.

@@ -58,11 +58,10 @@ import numpy as np
 
 from .cancel import cancel_reason
 from .connections import ConnectionChecker
-from .dubins import DubinsPath, shortest_length, shortest_length_to_point, shortest_path, shortest_path_to_point
 from .errors import InvalidInput, NoPathFound, PlanningCanceled, PlanningTimeout
 from .heuristics import GoalRegion, Heuristic
-from .reeds_shepp import rs_shortest_length, rs_shortest_length_to_point, rs_shortest_path, rs_shortest_path_to_point
-from .vehicle import Lattice
+from .steering import SteeringPath
+from .vehicle import Lattice, MotionModel
 from .world import World
 
 if TYPE_CHECKING:
@@ -145,10 +144,13 @@ class Shots:
     ----------
     goal : tuple of float
         (x [m], y [m]) for a free final heading, or (x, y, theta [rad]).
-    rho : float
-        Turning radius [m].
     checker : ConnectionChecker
         Collision and cost of a shot, with the level's maps and spacing.
+    motion : MotionModel
+        The car: its steering's exact shortest paths are shot (Reeds-Shepp for a car that
+        reverses), a shot whose first direction differs from the direction the state was reached
+        in costs its ``change_direction_penalty`` more (the checker counts the shot's own cusps),
+        and its lower bound is the shots' target.
     ratio : float
         Shots come every max(1, d_min / (ratio x step)) expansions, d_min the
         least distance to the goal so far [m].
@@ -157,60 +159,44 @@ class Shots:
         (and always from the start): far shots are long to check and rarely free.
     tolerance : float
         A candidate within this fraction of the lower bound ends the search.
-    reverse : bool
-        Shots are exact Reeds-Shepp paths (reverse allowed) instead of Dubins
-        paths.
-    change_direction_penalty : float
-        Added to a shot whose first direction differs from the direction the
-        state was reached in [m] (the checker counts the shot's own cusps).
     """
 
     goal: tuple
-    rho: float
     checker: ConnectionChecker
+    motion: MotionModel
     ratio: float = 3.5
     max_length: float = 10.0
     tolerance: float = 0.005
-    reverse: bool = False
-    change_direction_penalty: float = 0.0
     #: Shots tried, and shots that were free [count].
     tried: int = 0
     free: int = 0
     #: Time spent on shots [s].
     time: float = 0.0
 
+    def __post_init__(self) -> None:
+        steering = self.motion.steering
+        self._connect = steering.shortest_to_point if len(self.goal) == 2 else steering.shortest
+        self._cusp = self.motion.change_direction_penalty
+
     def shoot(self, x: float, y: float, theta: float, arrival: int = 0):
         """The shot from one pose and its cost [normalised m] (inf when blocked).
 
-        ``arrival`` is the direction the pose was reached in (+1 / -1, 0 at the start).
+        ``arrival`` is the direction the pose was reached in (+1 / -1, 0 at the start or for a car
+        that never reverses).
         """
         started = time.perf_counter()
-        pose = (x, y, theta)
-        if self.reverse:
-            path = (rs_shortest_path_to_point(pose, self.goal, self.rho) if len(self.goal) == 2
-                    else rs_shortest_path(pose, self.goal, self.rho))
-        elif len(self.goal) == 2:
-            path = shortest_path_to_point(pose, self.goal, self.rho)
-        else:
-            path = shortest_path(pose, self.goal, self.rho)
+        path = self._connect((x, y, theta), self.goal)
         cost = self.checker.cost_of(path)[1]
-        if arrival and self.reverse and path.word and path.directions[0] != arrival:
-            cost += self.change_direction_penalty
+        if arrival and path.word and path.end_directions[0] != arrival:
+            cost += self._cusp
         self.tried += 1
         self.free += cost < math.inf
         self.time += time.perf_counter() - started
         return path, cost
 
     def lower_bound(self, start) -> float:
-        """Length of the shortest Dubins (Reeds-Shepp with reverse) path from the start to the goal
-        [m]: no path costs less."""
-        if self.reverse:
-            if len(self.goal) == 2:
-                return rs_shortest_length_to_point(start, self.goal, self.rho)
-            return rs_shortest_length(start, self.goal, self.rho)
-        if len(self.goal) == 2:
-            return shortest_length_to_point(start, self.goal, self.rho)
-        return shortest_length(start, self.goal, self.rho)
+        """Length of the shortest connection from the start to the goal [m]: no path costs less."""
+        return self.motion.lower_bound(start, self.goal)
 
 
 @dataclass
@@ -223,7 +209,7 @@ class SearchOutcome:
         (N, 3) lattice states (x [m], y [m], theta [rad]) from start to goal.
     actions : numpy.ndarray
         (N - 1,) steering of the primitive taken from each state (-1 right,
-        0 straight, +1 left).
+        0 straight, +1 left; fractions for gentler primitives).
     cost : float
         Integral of the normalised terrain cost along the path [m].
     explored : int
@@ -232,11 +218,12 @@ class SearchOutcome:
         States put on the open list at this level, the start included.
     tree : numpy.ndarray
         (G, 5) every generated state's parent (x [m], y [m], theta [rad]) and
-        the steering and direction (+1 / -1) of the primitive leading to it;
-        the start is not included.
+        the steering and signed length in lattice steps (+ forward, - reverse;
+        +-1 for the paper's actions) of the primitive leading to it; the start
+        is not included.
     search_time : float
         [s].
-    shot : DubinsPath or None
+    shot : SteeringPath or None
         The analytic shot from the last state to the goal, when the path
         ends with one (its cost is in ``cost``).
     piece_costs : numpy.ndarray
@@ -245,6 +232,8 @@ class SearchOutcome:
         they add up to ``cost``.
     directions : numpy.ndarray
         (N - 1,) direction of each primitive taken: +1 forward, -1 reverse.
+    primitives : numpy.ndarray
+        (N - 1,) index of each primitive taken in the lattice's table (``lattice.motions``).
     """
 
     states: np.ndarray
@@ -254,23 +243,24 @@ class SearchOutcome:
     generated: int
     tree: np.ndarray = field(repr=False)
     search_time: float = 0.0
-    shot: DubinsPath | None = None
+    shot: SteeringPath | None = None
     piece_costs: np.ndarray | None = field(default=None, repr=False)
     directions: np.ndarray | None = field(default=None, repr=False)
+    primitives: np.ndarray | None = field(default=None, repr=False)
 
 
 def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic,
           start: tuple[float, float, float], budget: Budget,
           cost_model: str = "integral", shots: Shots | None = None,
-          footprint: FootprintChecker | None = None, change_direction_penalty: float = 0.0,
-          sweeps=None) -> SearchOutcome:
+          footprint: FootprintChecker | None = None, sweeps=None) -> SearchOutcome:
     """Search one resolution level.
 
     Parameters
     ----------
     world : World
     lattice : Lattice
-        Its ``heading_offset`` must equal the start heading.
+        Its ``heading_offset`` must equal the start heading; its motion model gives the
+        primitives, their cost factors and the cost of a change of direction (a cusp).
     goal : GoalRegion
     heuristic : Heuristic
         Built for this level (same dx).
@@ -284,9 +274,6 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     footprint : FootprintChecker, optional
         The robot's swept footprint is checked along every primitive; a
         point robot (the paper's) without it.
-    change_direction_penalty : float
-        Cost added where the direction of travel changes (a cusp) [m]; the
-        lattice's primitive table carries each primitive's cost factor.
     sweeps : object, optional
         ``footprint.primitive_sweeps(lattice.primitives)``, when the caller
         keeps it between plans.
@@ -307,6 +294,10 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     flat_cell = grid.flat_cell_function()
     K = lattice.n_headings
     step = lattice.step
+    # Arc length of each primitive, and the longest: what a state's clear maps must cover.
+    lengths = lattice.lengths
+    lengths_array = np.array(lengths)
+    reach = lattice.reach
     motions = lattice.motions
     A = len(motions)
     factors = lattice.cost_factors
@@ -319,7 +310,7 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     # forward-only car never pays for a cusp, so its directions read 0 too.
     slot_of = slots + [0]
     dir_of = (directions if D == 2 else [0] * A) + [0]
-    cusp_int = math.ceil(change_direction_penalty * COST_SCALE)
+    cusp_int = math.ceil(lattice.motion.change_direction_penalty * COST_SCALE)
     rel = lattice.primitives[:, :, :, :2]  # (K, A, n + 1, 2)
     if footprint is not None and sweeps is None:
         sweeps = footprint.primitive_sweeps(lattice.primitives)
@@ -339,16 +330,17 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     literal = cost_model == "paper_eq5"
     prune = D == 2 and not literal
     # Edge costs round up, so a path's integer cost is never below its length.
-    step_int = math.ceil(step * COST_SCALE)
+    length_int = [math.ceil(length * COST_SCALE) for length in lengths]
 
     def edge_costs(t: float) -> tuple:
         """Integer cost of each primitive over terrain of one cost t (None where impassable)."""
-        return tuple(math.ceil(step * t * f * COST_SCALE) if t < math.inf else None for f in factors)
+        return tuple(math.ceil(length * t * f * COST_SCALE) if t < math.inf else None
+                     for length, f in zip(lengths, factors))
     default_edges = edge_costs(terrain.default_cost)
     # States with no obstacle, or one terrain cost, within one action's reach (and the footprint's
     # beyond it) skip the exact tests.
-    clear = world.clear_map(step, margin=0.0 if footprint is None else footprint.margin)
-    flat = None if terrain.is_uniform else terrain.flat_map(world.bounds, step)
+    clear = world.clear_map(reach, margin=0.0 if footprint is None else footprint.margin)
+    flat = None if terrain.is_uniform else terrain.flat_map(world.bounds, reach)
     clear_flags = clear.flags
     flat_costs = None if flat is None else flat.costs
     if flat is not None and (flat.origin, flat.cell, flat.nx, flat.ny) != (clear.origin, clear.cell, clear.nx, clear.ny):
@@ -456,7 +448,7 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
             if pts is None:
                 pts = rel[m] + (x, y)
             mid = 0.5 * (pts[:, 1:] + pts[:, :-1])
-            edge = step * terrain.cost_near(mid[..., 0], mid[..., 1], x, y, step).mean(axis=1)
+            edge = lengths_array * terrain.cost_near(mid[..., 0], mid[..., 1], x, y, reach).mean(axis=1)
             edges = [math.ceil(v * f * COST_SCALE) if math.isfinite(v) else None
                      for v, f in zip(edge.tolist(), factors)]
         g_here = costs[sid]
@@ -472,7 +464,7 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
             g = g_here + edges[a]
             if dir_here and dir_of[a] != dir_here:
                 g += cusp_int
-            rank = rank_here + step_int if literal else g
+            rank = rank_here + length_int[a] if literal else g
             key = cell * KD + key_here[a]
             if rank >= best[key]:
                 continue
@@ -522,10 +514,11 @@ def _outcome(goal_id, table, lattice, explored, search_time, shot=None, total=No
         sid = int(parents[sid])
     chain = np.array(chain[::-1], dtype=np.int64)
     path = np.column_stack([xs[chain], ys[chain], lattice.heading(ms[chain])])
-    steering = np.array([p.steering for p in lattice.motions], dtype=np.int64)
+    # Whole steerings stay integers (the paper's -1, 0, +1); fractions of full lock make them floats.
+    steering = np.array([p.steering for p in lattice.motions])
     direction = np.array([p.direction for p in lattice.motions], dtype=np.int64)
-    actions = steering[acts[chain[1:]]]
-    directions = direction[acts[chain[1:]]]
+    signed_steps = np.array([p.direction * p.length for p in lattice.motions], dtype=float)
+    primitives = acts[chain[1:]]
     par = parents[1:]
     # Filled a column at a time: a million states make each temporary column 8 MB.
     tree = np.empty((len(par), 5))
@@ -533,9 +526,10 @@ def _outcome(goal_id, table, lattice, explored, search_time, shot=None, total=No
     tree[:, 1] = ys[par]
     tree[:, 2] = lattice.heading(ms[par])
     tree[:, 3] = steering[acts[1:]]
-    tree[:, 4] = direction[acts[1:]]
+    tree[:, 4] = signed_steps[acts[1:]]
     cost = int(costs[goal_id] if total is None else total) / COST_SCALE
     steps = np.diff(costs[chain]) / COST_SCALE
     if shot is not None:
         steps = np.append(steps, (int(total) - int(costs[goal_id])) / COST_SCALE)
-    return SearchOutcome(path, actions, cost, explored, len(xs), tree, search_time, shot, steps, directions)
+    return SearchOutcome(path, steering[primitives], cost, explored, len(xs), tree, search_time, shot, steps,
+                         direction[primitives], primitives)

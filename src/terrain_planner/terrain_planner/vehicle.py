@@ -17,6 +17,13 @@ Choice of dx: the paper writes ``dx = dt / i`` without units.  We read it as
 which equals the action length at level i.  At i = 1 this is 0.8978 m for the
 TXT-1, so the goal region (a dx square) admits exactly the ten-step, 8.98 m
 path of the paper's open scenario, and one straight action moves one cell.
+
+Motion models: a :class:`MotionModel` is how the car may move, built once from the settings
+(:meth:`MotionModel.from_settings`): its :class:`Primitive` table (the paper's three actions,
+the same in reverse for ``reeds_shepp``, or any other, e.g. gentler arcs), the steering family of
+its exact connections, the reverse and direction-change penalties, the lower bound and the
+heuristic neighbourhood.  The search, its shots, the heuristics, the optimiser, routes, the
+connection checker and the planner read it instead of the setting's name.
 """
 
 from __future__ import annotations
@@ -27,7 +34,8 @@ from functools import cached_property
 
 import numpy as np
 
-from .errors import InvalidInput
+from .errors import InvalidInput, truncate
+from .steering import Dubins, ReedsShepp, Steering, arc_samples
 
 #: Steering actions: right, straight, left (sign of omega).
 ACTIONS = (-1, 0, 1)
@@ -35,31 +43,174 @@ ACTIONS = (-1, 0, 1)
 
 @dataclass(frozen=True)
 class Primitive:
-    """One motion of the lattice: hold a steering for one time step, driving one way.
+    """One motion of the lattice: hold a steering along an arc, driving one way.
 
     Parameters
     ----------
-    steering : int
-        -1 full right, 0 straight, +1 full left.
+    steering : int or float
+        Signed curvature as a fraction of the vehicle's largest, 1 / rho: -1 full right, 0
+        straight, +1 full left (e.g. 0.5 half the curvature), in [-1, 1].
     direction : int
         +1 forward, -1 reverse.
+    length : float
+        Arc length in lattice steps (rho dtheta), > 0: 1 for the paper's actions.  A turning
+        primitive must end on a lattice heading: ``steering * length`` a whole number.
     """
 
-    steering: int
+    steering: int | float
     direction: int
+    length: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("steering", "length"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise InvalidInput(f"Primitive.{name} must be a finite number, got {value!r}")
+        if not -1 <= self.steering <= 1:
+            raise InvalidInput(f"Primitive.steering must be in [-1, 1] (a fraction of full lock), "
+                               f"got {self.steering:.6g}")
+        if self.direction not in (1, -1) or isinstance(self.direction, bool):
+            raise InvalidInput(f"Primitive.direction must be +1 (forward) or -1 (reverse), got {self.direction!r}")
+        if not self.length > 0:
+            raise InvalidInput(f"Primitive.length must be > 0 lattice steps, got {self.length:.6g}")
+        turn = self.steering * self.length
+        if abs(turn - round(turn)) > 1e-9:
+            raise InvalidInput(f"Primitive(steering {self.steering:.6g}, length {self.length:.6g} steps) turns "
+                               f"{turn:.6g} lattice headings: it must end on one (steering x length whole)")
 
     @property
     def turn(self) -> int:
-        """Heading change in lattice steps: +1 left, -1 right (reversing while steering left turns right)."""
-        return self.steering * self.direction
+        """Heading change in lattice steps: + left, - right (reversing while steering left turns right)."""
+        return round(self.steering * self.length) * self.direction
 
 
-#: The motion primitives of each motion model, in the order the search tries them.  ``dubins`` is the
-#: paper's car (forward only); ``reeds_shepp`` adds the same three steerings in reverse.
+#: The motion primitives of each named motion model, in the order the search tries them.  ``dubins``
+#: is the paper's car (forward only); ``reeds_shepp`` adds the same three steerings in reverse.
 MOTION_MODELS: dict[str, tuple[Primitive, ...]] = {
     "dubins": tuple(Primitive(a, 1) for a in ACTIONS),
     "reeds_shepp": tuple(Primitive(a, 1) for a in ACTIONS) + tuple(Primitive(a, -1) for a in ACTIONS),
 }
+
+#: The motion model of the paper's car, in paper mode whatever the settings say.
+PAPER_MOTION_MODEL = "dubins"
+
+
+def _named_primitives(name) -> tuple[Primitive, ...]:
+    """The primitives of a model of :data:`MOTION_MODELS`, or InvalidInput naming the choices."""
+    if not isinstance(name, str) or name not in MOTION_MODELS:
+        raise InvalidInput(f"motion_model must be one of {', '.join(MOTION_MODELS)}, got {truncate(repr(name), 80)}")
+    return MOTION_MODELS[name]
+
+
+def _penalty(value, name: str, low: float, unit: str) -> float:
+    """A penalty setting as a float: a finite number >= ``low``, or InvalidInput."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value >= low):
+        shown = f"{value:.6g}" if isinstance(value, (int, float)) and not isinstance(value, bool) else repr(value)
+        raise InvalidInput(f"{name} must be a finite number >= {low:g}{unit}, got {shown}")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class MotionModel:
+    """How the car may move, for every part of the planner: built once (:meth:`from_settings`).
+
+    The search takes its primitives and penalties (through its :class:`Lattice`), its shots and
+    the optimiser its steering, the heuristic its neighbourhood, the connection checker its
+    penalties, and every lower bound comes from :meth:`lower_bound`.  A new model is new data:
+    other primitives (say, half the steering besides full lock), a steering family, penalties.
+
+    Parameters
+    ----------
+    name : str
+        What a plan reports as its motion model, e.g. ``dubins`` or ``reeds_shepp``.
+    primitives : tuple of Primitive
+        The search's moves, in the order it tries them (at least one).
+    steering : terrain_planner.steering.Steering
+        The exact connections of the analytic expansion and the optimisation, and the lower bound.
+    reverse_penalty : float
+        Cost factor of driving in reverse, on reverse primitives and reverse segments alike (>= 1).
+    change_direction_penalty : float
+        Cost of each change between forward and reverse, a cusp [m] (>= 0).
+    heuristic : str
+        The cost-to-goal heuristic the search is guided by (a name of
+        :data:`.heuristics.HEURISTICS`): for ``dubins`` and ``reeds_shepp``, the wavefront's
+        neighbourhood.
+
+    A model whose primitives all drive forward never charges either penalty: it has no reverse
+    move and no cusp.
+    """
+
+    name: str
+    primitives: tuple
+    steering: Steering
+    reverse_penalty: float = 1.0
+    change_direction_penalty: float = 0.0
+    heuristic: str = "dubins"
+
+    def __post_init__(self) -> None:
+        primitives = tuple(self.primitives)
+        if not primitives or not all(isinstance(p, Primitive) for p in primitives):
+            raise InvalidInput(f"a motion model needs one Primitive or more, got {self.primitives!r}")
+        object.__setattr__(self, "primitives", primitives)
+        # The one check of the penalties, whoever built the model.
+        object.__setattr__(self, "reverse_penalty", _penalty(self.reverse_penalty, "reverse_penalty", 1.0, ""))
+        object.__setattr__(self, "change_direction_penalty",
+                           _penalty(self.change_direction_penalty, "change_direction_penalty", 0.0, " m"))
+
+    @classmethod
+    def named(cls, name: str, vehicle: VehicleParams, heuristic: str = "dubins", reverse_penalty: float = 1.0,
+              change_direction_penalty: float = 0.0) -> MotionModel:
+        """A model of :data:`MOTION_MODELS` for a vehicle: its primitives, and Reeds-Shepp steering
+        if they reverse, Dubins otherwise, of the vehicle's turning radius.  A reversing car's
+        ``dubins`` heuristic becomes the ``reeds_shepp`` neighbourhood (the forward-only wavefront
+        overestimates backing up)."""
+        primitives = _named_primitives(name)
+        rho = vehicle.min_turning_radius
+        reverses = any(p.direction < 0 for p in primitives)
+        steering = ReedsShepp(rho) if reverses else Dubins(rho)
+        if reverses and heuristic == "dubins":
+            heuristic = "reeds_shepp"
+        return cls(name, primitives, steering, reverse_penalty, change_direction_penalty, heuristic)
+
+    @classmethod
+    def from_settings(cls, settings) -> MotionModel:
+        """The model a :class:`.planner.PlannerSettings` asks for: its ``motion_model`` (the
+        paper's forward-only car in paper mode), heuristic and penalties, its vehicle's radius."""
+        _named_primitives(settings.motion_model)   # refused in paper mode too
+        name = PAPER_MOTION_MODEL if settings.paper_mode else settings.motion_model
+        return cls.named(name, settings.vehicle, settings.heuristic, settings.reverse_penalty,
+                         settings.change_direction_penalty)
+
+    @cached_property
+    def reverses(self) -> bool:
+        """Whether a primitive drives in reverse."""
+        return any(p.direction < 0 for p in self.primitives)
+
+    @property
+    def backward_factor(self) -> float:
+        """Cost factor of a wavefront's backward move: ``reverse_penalty`` when the car reverses, 1
+        for a forward car (the paper's ``reeds_shepp`` neighbourhood, backing up as cheap)."""
+        return self.reverse_penalty if self.reverses else 1.0
+
+    @cached_property
+    def junction(self):
+        """``junction(path_a, path_b)``: what it costs where two paths meet [m], the cusp penalty
+        when the direction of travel changes there; None for a car that never changes direction."""
+        if not self.reverses:
+            return None
+        penalty = self.change_direction_penalty
+
+        def junction(a, b) -> float:
+            last, first = a.end_directions[1], b.end_directions[0]
+            return penalty if last and first and last != first else 0.0
+        return junction
+
+    def lower_bound(self, start, goal) -> float:
+        """Length of the shortest connection from a pose to a goal pose (x, y, theta) or point
+        (x, y) [m], obstacles ignored: no path of this car costs less (terrain costs >= 1)."""
+        if len(goal) == 2:
+            return self.steering.length_to_point(start, goal)
+        return self.steering.length(start, goal)
 
 
 @dataclass(frozen=True)
@@ -157,17 +308,22 @@ class VehicleParams:
         return self.max_steering_rate / (self.velocity * self.wheelbase)
 
 
-def wrap_angle(theta):
-    """Wrap an angle or array of angles to [-pi, pi) [rad]."""
-    return (np.asarray(theta) + np.pi) % (2 * np.pi) - np.pi
-
-
-def arc_points(theta: float, action: int, length: float, rho: float,
-               n: int) -> np.ndarray:
+def arc_points(theta: float, action, length: float, rho: float, n: int) -> np.ndarray:
     """Points along one action, relative to its start position.
 
-    A negative ``length`` drives the arc in reverse: the robot backs along
-    it, its heading still the way it faces.
+    Parameters
+    ----------
+    theta : float
+        Heading at the start [rad].
+    action : int or float
+        Steering: signed curvature in units of 1 / rho (+1 full left, 0 straight, -1 full right).
+    length : float
+        Arc length [m]; negative drives the arc in reverse: the robot backs along it, its heading
+        still the way it faces.
+    rho : float
+        Turning radius at full lock [m].
+    n : int
+        Pieces the action is cut into.
 
     Returns
     -------
@@ -175,14 +331,7 @@ def arc_points(theta: float, action: int, length: float, rho: float,
         (n + 1, 3) array of (dx [m], dy [m], theta [rad]) at arc lengths
         0, length/n, ..., length.
     """
-    s = np.linspace(0.0, length, n + 1)
-    if action == 0:
-        return np.column_stack([s * math.cos(theta), s * math.sin(theta),
-                                np.full_like(s, theta)])
-    heading = theta + action * s / rho
-    return np.column_stack([action * rho * (np.sin(heading) - math.sin(theta)),
-                            -action * rho * (np.cos(heading) - math.cos(theta)),
-                            heading])
+    return arc_samples(0.0, 0.0, theta, action, np.linspace(0.0, length, n + 1), rho)
 
 
 @dataclass(frozen=True)
@@ -201,28 +350,26 @@ class Lattice:
     sample_spacing : float
         Largest distance between consecutive collision / terrain samples along
         an action [m].
-    motion_model : str
-        A key of :data:`MOTION_MODELS`: which primitives the search uses.
-    reverse_penalty : float
-        Cost factor of a reverse primitive (>= 1); forward ones cost 1.
+    motion : MotionModel, optional
+        The primitives the search uses and what reversing costs; the paper's
+        forward-only car (``dubins``) by default.
     """
 
     vehicle: VehicleParams
     level: int
     heading_offset: float = 0.0
     sample_spacing: float = 0.05
-    motion_model: str = "dubins"
-    reverse_penalty: float = 1.0
+    motion: MotionModel | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.level, int) or self.level < 1:
             raise InvalidInput(f"resolution level must be an integer >= 1, got {self.level!r}")
         if not self.sample_spacing > 0:
             raise InvalidInput(f"sample_spacing must be > 0 m, got {self.sample_spacing}")
-        if self.motion_model not in MOTION_MODELS:
-            raise InvalidInput(f"motion_model must be one of {', '.join(MOTION_MODELS)}, got {self.motion_model!r}")
-        if not (math.isfinite(self.reverse_penalty) and self.reverse_penalty >= 1):
-            raise InvalidInput(f"reverse_penalty must be a finite number >= 1, got {self.reverse_penalty!r}")
+        if self.motion is None:
+            object.__setattr__(self, "motion", MotionModel.named(PAPER_MOTION_MODEL, self.vehicle))
+        elif not isinstance(self.motion, MotionModel):
+            raise InvalidInput(f"motion must be a MotionModel, got {truncate(repr(self.motion), 80)}")
 
     @property
     def n_headings(self) -> int:
@@ -251,9 +398,14 @@ class Lattice:
         return self.step
 
     @property
+    def reach(self) -> float:
+        """Arc length of the longest primitive [m]: ``step`` for the paper's."""
+        return max(self.lengths)
+
+    @property
     def samples_per_action(self) -> int:
-        """Number of sample intervals along one action."""
-        return max(2, math.ceil(self.step / self.sample_spacing))
+        """Number of sample intervals along every primitive (the longest's at most ``sample_spacing`` apart)."""
+        return max(2, math.ceil(self.reach / self.sample_spacing))
 
     def heading(self, index):
         """Heading [rad] of lattice heading index (int or array)."""
@@ -262,12 +414,17 @@ class Lattice:
     @property
     def motions(self) -> tuple[Primitive, ...]:
         """The primitive table of the motion model; the search loops over it."""
-        return MOTION_MODELS[self.motion_model]
+        return self.motion.primitives
+
+    @cached_property
+    def lengths(self) -> tuple[float, ...]:
+        """Arc length of each primitive [m]."""
+        return tuple(self.step * p.length for p in self.motions)
 
     @cached_property
     def cost_factors(self) -> tuple[float, ...]:
-        """Cost factor of each primitive: 1 forward, ``reverse_penalty`` in reverse."""
-        return tuple(1.0 if p.direction > 0 else self.reverse_penalty for p in self.motions)
+        """Cost factor of each primitive: 1 forward, the model's ``reverse_penalty`` in reverse."""
+        return tuple(1.0 if p.direction > 0 else self.motion.reverse_penalty for p in self.motions)
 
     @cached_property
     def primitives(self) -> np.ndarray:
@@ -286,8 +443,8 @@ class Lattice:
         out = np.empty((self.n_headings, len(self.motions), n + 1, 3))
         for k in range(self.n_headings):
             theta = float(self.heading(k))
-            for a_index, prim in enumerate(self.motions):
-                out[k, a_index] = arc_points(theta, prim.steering, prim.direction * self.step, rho, n)
+            for a_index, (prim, length) in enumerate(zip(self.motions, self.lengths)):
+                out[k, a_index] = arc_points(theta, prim.steering, prim.direction * length, rho, n)
         return out
 
     @cached_property

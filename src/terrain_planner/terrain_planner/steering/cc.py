@@ -50,7 +50,7 @@ the TXT-1 (kappa_max = 1.7495 /m) this happens for sigma_max < 0.974 /m^2.
 
 Words
 -----
-:func:`cc_paths` returns, when they exist: LSL, RSR (the straight needs centre distance
+:func:`candidates` returns, when they exist: LSL, RSR (the straight needs centre distance
 ``d >= 2 R_Omega sin(mu)``), LSR, RSL (``d >= 2 R_Omega``), LRL and RLR with both
 middle-circle choices (``d <= 4 R_Omega``), and the special words "" (goal = start),
 "S" (goal straight ahead with the same heading), "L"/"R" (goal on the end of a single
@@ -81,83 +81,25 @@ from typing import Union
 import numpy as np
 from scipy.special import fresnel
 
-from .errors import InvalidInput
+from ..errors import InvalidInput, NoPathFound, fmt_tuple
+from ._geometry import (TWO_PI as _TWO_PI, Samples, check_number, check_point, check_pose,
+                        check_positive, mod2pi, wrap_angle)
 
 __all__ = [
-    "Arc", "CCPath", "CCTurnGeometry", "Clothoid", "Segment", "Straight",
-    "cc_paths", "cc_shortest_path", "cc_shortest_path_to_point", "cc_turn",
-    "cc_turn_geometry", "cc_turn_length", "MAX_DELTA_MIN",
+    "Arc", "CCPath", "CCTurnGeometry", "Clothoid", "Segment", "Straight", "candidates", "shortest_path",
+    "shortest_length", "shortest_path_to_point", "shortest_length_to_point", "cc_turn", "cc_turn_geometry",
+    "cc_turn_length", "MAX_DELTA_MIN",
 ]
 
-_TWO_PI = 2.0 * math.pi
 _SQRT_PI = math.sqrt(math.pi)
 
 #: Largest ``kappa^2/sigma`` [rad] (the deflection of a turn made of two full clothoids)
 #: used for the CC turns; above it the peak curvature is lowered (module docstring).
 MAX_DELTA_MIN = math.pi
 
-#: Deflections at most this close to 0 (or to 2 pi) [rad] are taken as 0: the turn is
-#: then the straight ``2 R_Omega sin(mu)`` (the heading error this allows is < 1e-10).
-_DEFLECTION_EPS = 1e-11
-
 #: Tolerances of the special words "" / "S" / "T": position [m] and heading [rad].
 _SPECIAL_POS_EPS = 1e-10
 _SPECIAL_HEADING_EPS = 1e-10
-
-
-# --------------------------------------------------------------------------- checks
-
-def _finite(value, what: str) -> float:
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        raise InvalidInput(f"{what} must be a finite number, got {value!r}") from None
-    if not math.isfinite(out):
-        raise InvalidInput(f"{what} must be a finite number, got {value!r}")
-    return out
-
-
-def _positive(value, what: str, unit: str) -> float:
-    out = _finite(value, what)
-    if out <= 0.0:
-        raise InvalidInput(f"{what} must be > 0 {unit}, got {value!r}")
-    return out
-
-
-def _pose(value, what: str) -> tuple[float, float, float]:
-    try:
-        items = list(value)
-    except TypeError:
-        raise InvalidInput(f"{what} must be a pose (x [m], y [m], theta [rad]), "
-                           f"got {value!r}") from None
-    if len(items) != 3:
-        raise InvalidInput(f"{what} must have 3 entries (x [m], y [m], theta [rad]), "
-                           f"got {len(items)}")
-    return (_finite(items[0], f"{what}.x"), _finite(items[1], f"{what}.y"),
-            _finite(items[2], f"{what}.theta"))
-
-
-def _point(value, what: str) -> tuple[float, float]:
-    try:
-        items = list(value)
-    except TypeError:
-        raise InvalidInput(f"{what} must be a point (x [m], y [m]), got {value!r}") from None
-    if len(items) != 2:
-        raise InvalidInput(f"{what} must have 2 entries (x [m], y [m]), got {len(items)}")
-    return _finite(items[0], f"{what}.x"), _finite(items[1], f"{what}.y")
-
-
-def _wrap_2pi(angle: float) -> float:
-    """Angle in [0, 2 pi), with values within ``_DEFLECTION_EPS`` of 0 or 2 pi set to 0."""
-    a = angle % _TWO_PI
-    if a < _DEFLECTION_EPS or a > _TWO_PI - _DEFLECTION_EPS:
-        return 0.0
-    return a
-
-
-def _wrap_pi(angle: float) -> float:
-    """Angle in [-pi, pi) [rad]."""
-    return (angle + math.pi) % _TWO_PI - math.pi
 
 
 # --------------------------------------------------------------------------- Fresnel
@@ -350,9 +292,9 @@ class CCPath:
     word: str = ""
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "start", _pose(self.start, "CCPath.start"))
-        _positive(self.kappa_max, "kappa_max", "1/m")
-        _positive(self.sigma_max, "sigma_max", "1/m^2")
+        object.__setattr__(self, "start", check_pose(self.start, "CCPath.start"))
+        check_positive(self.kappa_max, "kappa_max", "1/m")
+        check_positive(self.sigma_max, "sigma_max", "1/m^2")
         segments = tuple(self.segments)
         for i, seg in enumerate(segments):
             if not isinstance(seg, _SEGMENT_TYPES):
@@ -378,24 +320,36 @@ class CCPath:
         """Final pose (x [m], y [m], theta [rad]), closed form; theta unwrapped."""
         return self.junctions[-1]
 
-    def sample(self, spacing: float) -> tuple[np.ndarray, np.ndarray]:
-        """Poses and curvature along the path.
+    @property
+    def reverse_length(self) -> float:
+        """Arc length driven in reverse [m]: 0, the CC paths here drive forward only."""
+        return 0.0
 
-        Parameters
-        ----------
-        spacing : float
-            Largest arc length between consecutive samples [m], > 0.
+    @property
+    def cusps(self) -> int:
+        """Changes of direction: 0."""
+        return 0
 
-        Returns
-        -------
-        poses : ndarray, shape (M, 3)
-            (x [m], y [m], theta [rad]); the first is :attr:`start` and the last
-            :attr:`end` exactly, every segment junction is a sample, and each segment
-            is cut into equal pieces of at most ``spacing``.  Headings are unwrapped.
-        kappa : ndarray, shape (M,)
-            Curvature at each pose [1/m] (continuous, so one value at a junction).
-        """
-        spacing = _positive(spacing, "spacing", "m")
+    @property
+    def end_directions(self) -> tuple[int, int]:
+        """Direction of travel (+1) of the first and last segment; (0, 0) for the empty path."""
+        return (1, 1) if self.segments else (0, 0)
+
+    def sample(self, spacing: float) -> Samples:
+        """Poses, curvatures and directions at most ``spacing`` [m] (> 0) of arc apart: the first
+        pose :attr:`start` and the last :attr:`end` exactly, every segment junction a pose, each
+        segment in equal pieces, headings unwrapped; the curvature is continuous, so one value at
+        a junction; directions all +1."""
+        poses, kappa = self._sample(spacing)
+        return Samples(poses, kappa, np.ones(len(poses) - 1, dtype=np.int64))
+
+    def positions(self, step: float) -> list:
+        """Positions (x [m], y [m]) along the path at most ``step`` [m] of arc apart, ends included."""
+        return self._sample(check_positive(step, "step", "m"))[0][:, :2].tolist()
+
+    def _sample(self, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+        """(M, 3) poses and (M,) curvatures [1/m] (:meth:`sample`)."""
+        spacing = check_positive(spacing, "spacing", "m")
         junctions = self.junctions
         segs = self.segments
         if not segs:
@@ -522,8 +476,8 @@ def cc_turn_geometry(kappa_max: float, sigma_max: float) -> CCTurnGeometry:
     InvalidInput
         On a non-finite or non-positive bound.
     """
-    return _geometry(_positive(kappa_max, "kappa_max", "1/m"),
-                     _positive(sigma_max, "sigma_max", "1/m^2"))
+    return _geometry(check_positive(kappa_max, "kappa_max", "1/m"),
+                     check_positive(sigma_max, "sigma_max", "1/m^2"))
 
 
 def _elementary_d(delta: float) -> float:
@@ -594,21 +548,21 @@ def cc_turn(delta: float, direction: int, kappa_max: float,
         Bad bounds, non-finite delta or delta outside [0, 2 pi), direction not +-1.
     """
     g = cc_turn_geometry(kappa_max, sigma_max)
-    delta = _finite(delta, "delta")
+    delta = check_number(delta, "delta", "rad")
     if not 0.0 <= delta < _TWO_PI:
         raise InvalidInput(f"delta must be in [0, 2 pi) rad, got {delta!r}")
     if direction not in (1, -1):
         raise InvalidInput(f"direction must be +1 (left) or -1 (right), got {direction!r}")
-    return _turn_segments(g, _wrap_2pi(delta), int(direction))
+    return _turn_segments(g, mod2pi(delta), int(direction))
 
 
 def cc_turn_length(delta: float, kappa_max: float, sigma_max: float) -> float:
     """Length [m] of the CC turn of deflection ``delta`` [rad] in [0, 2 pi) (see cc_turn)."""
     g = cc_turn_geometry(kappa_max, sigma_max)
-    delta = _finite(delta, "delta")
+    delta = check_number(delta, "delta", "rad")
     if not 0.0 <= delta < _TWO_PI:
         raise InvalidInput(f"delta must be in [0, 2 pi) rad, got {delta!r}")
-    return _turn_length(g, _wrap_2pi(delta))
+    return _turn_length(g, mod2pi(delta))
 
 
 # --------------------------------------------------------------------------- words
@@ -648,8 +602,8 @@ def _csc(g, start, goal, c1, c2, d1, d2):
         if straight < 0.0:
             return None
         psi = math.atan2(vy, vx) + d1 * math.atan2(2.0 * g.y_omega, straight + 2.0 * g.x_omega)
-    delta1 = _wrap_2pi(d1 * (psi - start[2]))
-    delta2 = _wrap_2pi(d2 * (goal[2] - psi))
+    delta1 = mod2pi(d1 * (psi - start[2]))
+    delta2 = mod2pi(d2 * (goal[2] - psi))
     length = _turn_length(g, delta1) + straight + _turn_length(g, delta2)
     word = _letter(d1) + "S" + _letter(d2)
     return length, word, (("T", d1, delta1), ("S", straight), ("T", d2, delta2))
@@ -671,9 +625,9 @@ def _ccc(g, start, goal, c1, c2, d):
         my = c1[1] + 0.5 * vy + side * h * math.cos(base)
         th1 = math.atan2(my - c1[1], mx - c1[0]) + d * beta
         th2 = math.atan2(c2[1] - my, c2[0] - mx) - d * beta
-        delta1 = _wrap_2pi(d * (th1 - start[2]))
-        delta_m = _wrap_2pi(-d * (th2 - th1))
-        delta3 = _wrap_2pi(d * (goal[2] - th2))
+        delta1 = mod2pi(d * (th1 - start[2]))
+        delta_m = mod2pi(-d * (th2 - th1))
+        delta3 = mod2pi(d * (goal[2] - th2))
         length = _turn_length(g, delta1) + _turn_length(g, delta_m) + _turn_length(g, delta3)
         word = _letter(d) + _letter(-d) + _letter(d)
         out.append((length, word, (("T", d, delta1), ("T", -d, delta_m), ("T", d, delta3))))
@@ -683,7 +637,7 @@ def _ccc(g, start, goal, c1, c2, d):
 def _special(g, start, goal):
     """The words "", "S", "L"/"R" when they apply (each at most once)."""
     dx, dy = goal[0] - start[0], goal[1] - start[1]
-    dth = _wrap_pi(goal[2] - start[2])
+    dth = wrap_angle(goal[2] - start[2])
     c, s = math.cos(start[2]), math.sin(start[2])
     ahead, lateral = c * dx + s * dy, -s * dx + c * dy
     out = []
@@ -696,7 +650,7 @@ def _special(g, start, goal):
         cs = _start_centre(g, start, d)
         ce = _end_centre(g, goal, d)
         if math.hypot(ce[0] - cs[0], ce[1] - cs[1]) <= _SPECIAL_POS_EPS:
-            delta = _wrap_2pi(d * (goal[2] - start[2]))
+            delta = mod2pi(d * (goal[2] - start[2]))
             if delta > 0.0:
                 out.append((_turn_length(g, delta), _letter(d), (("T", d, delta),)))
     return out
@@ -741,12 +695,12 @@ def _build(g, start, cand) -> CCPath:
 
 
 def _inputs(start, goal, kappa_max, sigma_max):
-    start = _pose(start, "start")
-    goal = _pose(goal, "goal")
+    start = check_pose(start, "start")
+    goal = check_pose(goal, "goal")
     return cc_turn_geometry(kappa_max, sigma_max), start, goal
 
 
-def cc_paths(start, goal, kappa_max: float, sigma_max: float) -> list[CCPath]:
+def candidates(start, goal, kappa_max: float, sigma_max: float) -> list[CCPath]:
     """Every CC-Dubins candidate from ``start`` to ``goal``, shortest first.
 
     Parameters
@@ -775,8 +729,8 @@ def cc_paths(start, goal, kappa_max: float, sigma_max: float) -> list[CCPath]:
     return sorted(paths, key=lambda p: p.length)
 
 
-def cc_shortest_path(start, goal, kappa_max: float, sigma_max: float) -> CCPath | None:
-    """The shortest of :func:`cc_paths` (a G2 path, not the G2 optimum).
+def shortest_path(start, goal, kappa_max: float, sigma_max: float) -> CCPath:
+    """The shortest of :func:`candidates` (a G2 path, not the G2 optimum).
 
     Parameters
     ----------
@@ -789,29 +743,38 @@ def cc_shortest_path(start, goal, kappa_max: float, sigma_max: float) -> CCPath 
 
     Returns
     -------
-    CCPath or None
-        The path (length 0 with no segments when goal = start within 1e-10).  None is
-        kept in the signature for parity with the Dubins module; it is not returned
-        for finite input, since some word always exists.
+    CCPath
+        The path (length 0 with no segments when goal = start within 1e-10).
 
     Raises
     ------
     InvalidInput
-        As :func:`cc_paths`.
+        As :func:`candidates`.
+    NoPathFound
+        No word exists (not for finite input, since some word always does).
     """
     g, start, goal = _inputs(start, goal, kappa_max, sigma_max)
     cands = _candidates(g, start, goal)
     if not cands:
-        return None
+        raise _no_path(start, goal, g)
     return _build(g, start, _best(cands))
 
 
-#: Headings tried by the fallback of :func:`cc_shortest_path_to_point` [rad].
+def shortest_length(start, goal, kappa_max: float, sigma_max: float) -> float:
+    """Length of :func:`shortest_path` [m] (built: the CC words have no cheaper length)."""
+    return shortest_path(start, goal, kappa_max, sigma_max).length
+
+
+def _no_path(start, goal, g: CCTurnGeometry) -> NoPathFound:
+    return NoPathFound(f"no continuous-curvature path from {fmt_tuple(start)} to {fmt_tuple(goal)} "
+                       f"(kappa_max {g.kappa_max:.6g} 1/m, sigma_max {g.sigma_max:.6g} 1/m^2)")
+
+
+#: Headings tried by the fallback of :func:`shortest_path_to_point` [rad].
 _FALLBACK_HEADINGS = 32
 
 
-def cc_shortest_path_to_point(start, point, kappa_max: float,
-                              sigma_max: float) -> CCPath | None:
+def shortest_path_to_point(start, point, kappa_max: float, sigma_max: float) -> CCPath:
     """Shortest "CC turn then straight" path to a point, final heading free.
 
     Parameters
@@ -827,22 +790,24 @@ def cc_shortest_path_to_point(start, point, kappa_max: float,
 
     Returns
     -------
-    CCPath or None
+    CCPath
         The better of the left and the right "T S" path (word "LS" / "RS"; a point dead
         ahead gives "S", the start itself "").  A T S path in direction d exists when the
         point is at least R_Omega from that direction's CC circle centre.  When the point
         is inside both circles (close beside the start), the fallback is the shortest
-        :func:`cc_shortest_path` to the point with one of 32 evenly spaced final
+        :func:`shortest_path` to the point with one of 32 evenly spaced final
         headings or the heading of the chord start->point: exact and G2, but only an
-        approximation of the best such path.  None is not returned for finite input.
+        approximation of the best such path.
 
     Raises
     ------
     InvalidInput
         Non-finite start or point, wrong sizes, bad bounds.
+    NoPathFound
+        No word reaches the point (not for finite input).
     """
-    start = _pose(start, "start")
-    px, py = _point(point, "point")
+    start = check_pose(start, "start")
+    px, py = check_point(point, "point")
     g = cc_turn_geometry(kappa_max, sigma_max)
     dx, dy = px - start[0], py - start[1]
     c, s = math.cos(start[2]), math.sin(start[2])
@@ -862,7 +827,7 @@ def cc_shortest_path_to_point(start, point, kappa_max: float,
         if straight < 0.0:
             continue
         psi = math.atan2(vy, vx) + d * math.atan2(g.y_omega, straight + g.x_omega)
-        delta = _wrap_2pi(d * (psi - start[2]))
+        delta = mod2pi(d * (psi - start[2]))
         length = _turn_length(g, delta) + straight
         if best is None or length < best[0]:
             best = (length, _letter(d) + "S", (("T", d, delta), ("S", straight)))
@@ -874,5 +839,10 @@ def cc_shortest_path_to_point(start, point, kappa_max: float,
     for heading in headings:
         cands.extend(_candidates(g, start, (px, py, heading)))
     if not cands:
-        return None
+        raise _no_path(start, (px, py), g)
     return _build(g, start, _best(cands))
+
+
+def shortest_length_to_point(start, point, kappa_max: float, sigma_max: float) -> float:
+    """Length of :func:`shortest_path_to_point` [m] (built, as :func:`shortest_length`)."""
+    return shortest_path_to_point(start, point, kappa_max, sigma_max).length

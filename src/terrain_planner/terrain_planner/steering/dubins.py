@@ -6,8 +6,8 @@ two poses the shortest path is one of six words of at most three segments
 
     LSL  RSR  LSR  RSL  RLR  LRL
 
-with L a left arc (+1), R a right arc (-1) and S a straight (0), the same
-steering signs as :mod:`terrain_planner.vehicle`.  From a pose to a point with
+with L a left arc (+1), R a right arc (-1) and S a straight (0), the
+steering signs of :mod:`terrain_planner.steering`.  From a pose to a point with
 any final heading (the relaxed problem of Bui, Soueres, Boissonnat & Laumond
 1994) the shortest path is of type CS or CC: ``LS``, ``RS``, ``LR`` or ``RL``,
 possibly degenerate (``S``, ``L``, ``R`` or the empty path).
@@ -16,7 +16,7 @@ Every word is solved in closed form from the geometry of the turning circles,
 in the frame of the start pose and in units of rho: the start sits at the
 origin heading along +x, its left circle is centred at (0, 1) and its right
 circle at (0, -1).  The scalar solvers use :mod:`math` on plain floats only;
-only :meth:`DubinsPath.sample` uses numpy.
+only sampling (shared with Reeds-Shepp paths, in :mod:`._geometry`) uses numpy.
 
 Tolerances
 ----------
@@ -31,31 +31,25 @@ a returned path matches the requested goal to about 1e-11 (rho + path length)
 Headings are in radians, counter-clockwise from +x.  Headings along a path
 (``end``, ``sample``) are continuous, not wrapped: the start heading plus the
 signed turning, so compare them with a goal through
-:func:`terrain_planner.vehicle.wrap_angle`.
+:func:`terrain_planner.steering.wrap_angle`.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
-import numpy as np
+from ..errors import NoPathFound, fmt_tuple
+from ._geometry import (ANGLE_EPS as _ANG_EPS, HALF_PI as _HALF_PI, TWO_PI as _TWO_PI, WordPath, check_point,
+                        check_pose, check_positive, mod2pi, relative)
 
-from .errors import InvalidInput
-
-__all__ = ["DubinsPath", "STEERING", "WORDS", "dubins_words", "shortest_path",
-           "shortest_length", "shortest_path_to_point", "shortest_length_to_point"]
-
-#: Steering sign of each segment letter: left +1, straight 0, right -1.
-STEERING = {"L": 1, "S": 0, "R": -1}
+__all__ = ["DubinsPath", "WORDS", "candidates", "point_candidates", "shortest_path", "shortest_length",
+           "shortest_path_to_point", "shortest_length_to_point"]
 
 #: The six pose-to-pose words, in the order ties are broken.
 WORDS = ("LSL", "RSR", "LSR", "RSL", "RLR", "LRL")
 
-_TWO_PI = 2.0 * math.pi
-_HALF_PI = 0.5 * math.pi
-#: Arcs within this of 0 or 2 pi are snapped to 0 [rad].
-_ANG_EPS = 1e-11
 #: Circles whose centres are closer than this coincide [rho].
 _LEN_EPS = 1e-12
 #: Relative tolerance of tangency tests on squares and cosines.  Kept at float
@@ -64,93 +58,9 @@ _LEN_EPS = 1e-12
 _SQ_EPS = 1e-13
 
 
-def _mod2pi(angle: float) -> float:
-    """Turning angle in [0, 2 pi) [rad], with float noise around 0 snapped to 0."""
-    a = angle % _TWO_PI
-    if a < _ANG_EPS or a > _TWO_PI - _ANG_EPS:
-        return 0.0
-    return a
-
-
-def _pose(value, name: str) -> tuple[float, float, float]:
-    """Validate a pose (x [m], y [m], theta [rad]) and return it as floats."""
-    try:
-        # float() would take "1" and "123" would unpack into three numbers.
-        if isinstance(value, (str, bytes)):
-            raise TypeError
-        x, y, theta = value
-        if isinstance(x, str) or isinstance(y, str) or isinstance(theta, str):
-            raise TypeError
-        x, y, theta = float(x), float(y), float(theta)
-    except (TypeError, ValueError):
-        raise InvalidInput(f"{name} must be a pose (x [m], y [m], theta [rad]), got {value!r}") from None
-    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(theta)):
-        raise InvalidInput(f"{name} must be finite, got {(x, y, theta)!r}")
-    return x, y, theta
-
-
-def _point(value, name: str) -> tuple[float, float]:
-    """Validate a point (x [m], y [m]) and return it as floats."""
-    try:
-        if isinstance(value, (str, bytes)):
-            raise TypeError
-        x, y = value
-        if isinstance(x, str) or isinstance(y, str):
-            raise TypeError
-        x, y = float(x), float(y)
-    except (TypeError, ValueError):
-        raise InvalidInput(f"{name} must be a point (x [m], y [m]), got {value!r}") from None
-    if not (math.isfinite(x) and math.isfinite(y)):
-        raise InvalidInput(f"{name} must be finite, got {(x, y)!r}")
-    return x, y
-
-
-def _radius(rho) -> float:
-    """Validate a turning radius [m]: finite and > 0."""
-    try:
-        if isinstance(rho, (str, bytes)):
-            raise TypeError
-        r = float(rho)
-    except (TypeError, ValueError):
-        raise InvalidInput(f"rho must be a number [m], got {rho!r}") from None
-    if not (math.isfinite(r) and r > 0.0):
-        raise InvalidInput(f"rho must be finite and > 0 m, got {rho!r}")
-    return r
-
-
-def _advance(x: float, y: float, theta: float, steer: int, length: float,
-             rho: float) -> tuple[float, float, float]:
-    """Pose after one segment, in closed form.
-
-    Parameters
-    ----------
-    x, y : float
-        Segment start position [m].
-    theta : float
-        Segment start heading [rad].
-    steer : int
-        +1 left arc, 0 straight, -1 right arc.
-    length : float
-        Arc length of the segment [m].
-    rho : float
-        Turning radius [m].
-
-    Returns
-    -------
-    tuple of float
-        End pose (x [m], y [m], theta [rad]); theta is not wrapped.
-    """
-    if steer == 0:
-        return x + length * math.cos(theta), y + length * math.sin(theta), theta
-    end = theta + steer * length / rho
-    # The arc's centre lies rho to the side the car turns to.
-    return (x + steer * rho * (math.sin(end) - math.sin(theta)),
-            y - steer * rho * (math.cos(end) - math.cos(theta)), end)
-
-
 @dataclass(frozen=True)
-class DubinsPath:
-    """A forward-only path of arcs of radius rho and straights.
+class DubinsPath(WordPath):
+    """A forward-only path of arcs of radius rho and straights (a :class:`.SteeringPath`).
 
     Parameters
     ----------
@@ -163,151 +73,32 @@ class DubinsPath:
         Arc length of each segment [m], finite and >= 0, one per letter.
     rho : float
         Turning radius of the arcs [m], > 0.
+
+    ``end``, ``sample``, ``positions``, ``simplified`` and the rest are
+    :class:`._geometry.WordPath`'s; ``reverse_length`` and ``cusps`` are 0.
     """
 
     start: tuple[float, float, float]
     word: str
     lengths: tuple[float, ...]
     rho: float
-
-    def __post_init__(self) -> None:
-        # Store plain floats in tuples whatever sequence types came in, so
-        # equality, hashing and the solvers see one representation.
-        object.__setattr__(self, "start", _pose(self.start, "DubinsPath.start"))
-        object.__setattr__(self, "rho", _radius(self.rho))
-        if not isinstance(self.word, str) or any(c not in STEERING for c in self.word):
-            raise InvalidInput(f"DubinsPath.word must use only the letters L, S, R, got {self.word!r}")
-        try:
-            lengths = tuple(float(v) for v in self.lengths)
-        except (TypeError, ValueError):
-            raise InvalidInput(f"DubinsPath.lengths must be numbers [m], got {self.lengths!r}") from None
-        if len(lengths) != len(self.word):
-            raise InvalidInput(f"DubinsPath has {len(self.word)} letters ({self.word!r}) "
-                               f"but {len(lengths)} lengths")
-        if not all(math.isfinite(v) and v >= 0.0 for v in lengths):
-            raise InvalidInput(f"DubinsPath.lengths must be finite and >= 0 m, got {self.lengths!r}")
-        object.__setattr__(self, "lengths", lengths)
+    signed: ClassVar[bool] = False
 
     @property
     def length(self) -> float:
         """Total arc length [m]."""
         return sum(self.lengths)
 
-    @property
-    def steering(self) -> tuple[int, ...]:
-        """Steering sign of each segment: +1 left, 0 straight, -1 right."""
-        return tuple(STEERING[c] for c in self.word)
 
-    @property
-    def end(self) -> tuple[float, float, float]:
-        """End pose (x [m], y [m], theta [rad]) in closed form; theta not wrapped."""
-        x, y, theta = self.start
-        for letter, length in zip(self.word, self.lengths):
-            x, y, theta = _advance(x, y, theta, STEERING[letter], length, self.rho)
-        return x, y, theta
-
-    def simplified(self) -> DubinsPath:
-        """The same path without zero-length segments, equal neighbours merged.
-
-        Returns
-        -------
-        DubinsPath
-            E.g. ``LSL`` with lengths (0, 2, 0) [m] becomes ``S`` with (2,).
-        """
-        word: list[str] = []
-        lengths: list[float] = []
-        for letter, length in zip(self.word, self.lengths):
-            if length == 0.0:
-                continue
-            if word and word[-1] == letter:
-                lengths[-1] += length
-            else:
-                word.append(letter)
-                lengths.append(length)
-        return DubinsPath(self.start, "".join(word), tuple(lengths), self.rho)
-
-    def sample(self, spacing: float) -> np.ndarray:
-        """Poses along the path.
-
-        Parameters
-        ----------
-        spacing : float
-            Largest arc length between consecutive samples [m], > 0.
-
-        Returns
-        -------
-        numpy.ndarray
-            (M, 3) poses (x [m], y [m], theta [rad]).  The first row is
-            ``start`` and the last is ``end``, both exactly; every junction
-            between segments is a row; each segment is cut into equal pieces
-            of at most ``spacing``.  Zero-length segments add no row, so a
-            zero-length path gives M = 1.  Headings are continuous (unwrapped).
-        """
-        return self._sample(spacing)[0]
-
-    def sample_with_curvature(self, spacing: float) -> tuple[np.ndarray, np.ndarray]:
-        """Poses along the path and the curvature between them.
-
-        Parameters
-        ----------
-        spacing : float
-            Largest arc length between consecutive samples [m], > 0.
-
-        Returns
-        -------
-        poses : numpy.ndarray
-            (M, 3) poses as returned by :meth:`sample`.
-        curvature : numpy.ndarray
-            (M - 1,) signed curvature [1/m] of the segment that the interval
-            from pose i to pose i + 1 lies on: +1/rho left, 0 straight,
-            -1/rho right.  Each interval lies on exactly one segment, because
-            every junction is a sample.
-        """
-        return self._sample(spacing)
-
-    def _sample(self, spacing: float) -> tuple[np.ndarray, np.ndarray]:
-        try:
-            if isinstance(spacing, (str, bytes)):
-                raise TypeError
-            spacing = float(spacing)
-        except (TypeError, ValueError):
-            raise InvalidInput(f"spacing must be a number [m], got {spacing!r}") from None
-        if not (math.isfinite(spacing) and spacing > 0.0):
-            raise InvalidInput(f"spacing must be finite and > 0 m, got {spacing!r}")
-        rho = self.rho
-        x, y, theta = self.start
-        blocks = [np.array([[x, y, theta]], dtype=float)]
-        curvatures = []
-        for letter, length in zip(self.word, self.lengths):
-            if length == 0.0:
-                continue
-            steer = STEERING[letter]
-            n = max(1, math.ceil(length / spacing))
-            s = np.arange(1, n + 1, dtype=float) * (length / n)
-            if steer == 0:
-                block = np.column_stack([x + s * math.cos(theta), y + s * math.sin(theta),
-                                         np.full(n, theta)])
-            else:
-                heading = theta + steer * s / rho
-                block = np.column_stack([x + steer * rho * (np.sin(heading) - math.sin(theta)),
-                                         y - steer * rho * (np.cos(heading) - math.cos(theta)),
-                                         heading])
-            # The junction comes from the same scalar formula as `end`, so the
-            # last sample equals `end` bit for bit.
-            x, y, theta = _advance(x, y, theta, steer, length, rho)
-            block[-1] = (x, y, theta)
-            blocks.append(block)
-            curvatures.append(np.full(n, steer / rho))
-        poses = np.vstack(blocks)
-        curvature = np.concatenate(curvatures) if curvatures else np.zeros(0)
-        return poses, curvature
+#: A DubinsPath from parts the solvers have checked (:meth:`._geometry.WordPath._from_parts`).
+_make_path = DubinsPath._from_parts
 
 
 # ---------------------------------------------------------------------------
 # Pose to pose.  All six words are solved in one function (the hot path: plain
 # floats, no calls but math's) from the goal in the start frame in units of
 # rho: (gx, gy) and the relative heading gt.  Arcs come out as angles [rad],
-# straights in rho.  Every "x % 2pi, then snap" below is _mod2pi inlined.
+# straights in rho.  Every "x % 2pi, then snap" below is mod2pi inlined.
 
 
 def _solve_words(gx: float, gy: float, gt: float) -> tuple:
@@ -424,19 +215,9 @@ def _solve_words(gx: float, gy: float, gt: float) -> tuple:
     return lsl, rsr, lsr, rsl, rlr, lrl
 
 
-def _relative(start, goal, rho):
-    """Goal in the start frame in units of rho: (gx, gy, relative heading [rad])."""
-    x0, y0, t0 = start
-    x1, y1, t1 = goal
-    c, s = math.cos(t0), math.sin(t0)
-    dx = (x1 - x0) / rho
-    dy = (y1 - y0) / rho
-    return c * dx + s * dy, c * dy - s * dx, t1 - t0
-
-
 def _best_word(start, goal, rho):
     """(word, lengths [rho], total [rho]) of the shortest word; first wins ties."""
-    gx, gy, gt = _relative(start, goal, rho)
+    gx, gy, gt = relative(start, goal, rho)
     turn = gt % _TWO_PI
     if abs(gx) <= _LEN_EPS and abs(gy) <= _LEN_EPS and min(turn, _TWO_PI - turn) <= _ANG_EPS:
         # The goal is the start, within the snapping tolerances: the empty path, not a loop that
@@ -448,11 +229,13 @@ def _best_word(start, goal, rho):
             total = seg[0] + seg[1] + seg[2]
             if total < best_len:
                 best_word, best, best_len = word, seg, total
+    if best is None:
+        raise NoPathFound(f"no Dubins path from {fmt_tuple(start)} to {fmt_tuple(goal)} (rho {rho:.6g} m)")
     return best_word, best, best_len
 
 
-def dubins_words(start, goal, rho) -> list[DubinsPath]:
-    """Every feasible Dubins word between two poses.
+def candidates(start, goal, rho) -> list[DubinsPath]:
+    """Every feasible Dubins word between two poses, shortest first.
 
     Parameters
     ----------
@@ -464,8 +247,9 @@ def dubins_words(start, goal, rho) -> list[DubinsPath]:
     Returns
     -------
     list of DubinsPath
-        One path per feasible word, in the order LSL, RSR, LSR, RSL, RLR,
-        LRL; each keeps its three letters even when a segment has length 0.
+        One path per feasible word, shortest first, ties in the order LSL,
+        RSR, LSR, RSL, RLR, LRL; each keeps its three letters even when a
+        segment has length 0.
         LSL and RSR are always feasible; LSR/RSL need the circles apart,
         RLR/LRL need them close.  Of the two CCC paths of a word the shorter
         is returned.
@@ -475,12 +259,18 @@ def dubins_words(start, goal, rho) -> list[DubinsPath]:
     InvalidInput
         A pose is not three finite numbers, or rho is not finite and > 0.
     """
-    start = _pose(start, "start")
-    goal = _pose(goal, "goal")
-    rho = _radius(rho)
-    return [_make_path(start, word, (seg[0] * rho, seg[1] * rho, seg[2] * rho), rho)
-            for word, seg in zip(WORDS, _solve_words(*_relative(start, goal, rho)))
-            if seg is not None]
+    start = check_pose(start, "start")
+    goal = check_pose(goal, "goal")
+    rho = check_positive(rho, "rho", "m")
+    paths = [_make_path(start, word, (seg[0] * rho, seg[1] * rho, seg[2] * rho), rho)
+             for word, seg in zip(WORDS, _solve_words(*relative(start, goal, rho)))
+             if seg is not None]
+    paths.sort(key=_length)     # stable: ties keep the order of WORDS
+    return paths
+
+
+def _length(path: DubinsPath) -> float:
+    return path.length
 
 
 def shortest_path(start, goal, rho) -> DubinsPath:
@@ -496,7 +286,7 @@ def shortest_path(start, goal, rho) -> DubinsPath:
     Returns
     -------
     DubinsPath
-        The shortest of :func:`dubins_words`, simplified (zero-length segments
+        The shortest of :func:`candidates`, simplified (zero-length segments
         dropped), so its word may be e.g. ``LSL``, ``LS``, ``L``, ``S`` or
         empty (goal = start).  Ties go to the earlier word of ``WORDS``.
 
@@ -505,9 +295,9 @@ def shortest_path(start, goal, rho) -> DubinsPath:
     InvalidInput
         A pose is not three finite numbers, or rho is not finite and > 0.
     """
-    start = _pose(start, "start")
-    goal = _pose(goal, "goal")
-    rho = _radius(rho)
+    start = check_pose(start, "start")
+    goal = check_pose(goal, "goal")
+    rho = check_positive(rho, "rho", "m")
     word, seg, _ = _best_word(start, goal, rho)
     return _simple_path(start, word, seg, rho)
 
@@ -527,9 +317,9 @@ def shortest_length(start, goal, rho) -> float:
     float
         Shortest Dubins distance [m].
     """
-    start = _pose(start, "start")
-    goal = _pose(goal, "goal")
-    rho = _radius(rho)
+    start = check_pose(start, "start")
+    goal = check_pose(goal, "goal")
+    rho = check_positive(rho, "rho", "m")
     return _best_word(start, goal, rho)[2] * rho
 
 
@@ -551,26 +341,14 @@ def _simple_path(start, word, seg, rho) -> DubinsPath:
     return _make_path(start, "".join(letters), tuple(lengths), rho)
 
 
-def _make_path(start, word, lengths, rho) -> DubinsPath:
-    """A DubinsPath from already validated parts, skipping __post_init__.
-
-    The solvers call this thousands of times per plan, and their inputs were
-    checked on entry; re-validating would cost more than the solve.
-    """
-    path = object.__new__(DubinsPath)
-    object.__setattr__(path, "start", start)
-    object.__setattr__(path, "word", word)
-    object.__setattr__(path, "lengths", lengths)
-    object.__setattr__(path, "rho", rho)
-    return path
-
-
 # ---------------------------------------------------------------------------
 # Pose to point (any final heading).  Solvers take the point in the start
 # frame in units of rho and return (word, lengths in rho) candidates.
 
 
-def _point_candidates(px, py):
+def point_candidates(px: float, py: float):
+    """(word, lengths [rho]) of every forward candidate from the origin (heading +x) to the point
+    (px, py) [rho]: the CS and CC words of Bui et al. that exist there."""
     # LS / RS: tangent from the point to the left / right circle.  The centre
     # offset V = p u -+ n (n = u turned -90 deg), so angle(V) = psi -+ atan2(1, p).
     for steer, cy in ((1.0, 1.0), (-1.0, -1.0)):
@@ -580,7 +358,7 @@ def _point_candidates(px, py):
             # A point on the circle up to noise: a pure arc, not a 1e-8 straight.
             p = math.sqrt(p2) if p2 > _SQ_EPS else 0.0
             psi = math.atan2(vy, vx) + steer * math.atan2(1.0, p)
-            yield ("LS" if steer > 0 else "RS"), (_mod2pi(steer * psi), p)
+            yield ("LS" if steer > 0 else "RS"), (mod2pi(steer * psi), p)
     # LR / RL: the second circle touches the first (centres 2 apart) and passes
     # through the point (its centre 1 from it): two circle intersections.
     for steer, cy in ((1.0, 1.0), (-1.0, -1.0)):
@@ -600,9 +378,9 @@ def _point_candidates(px, py):
             if steer > 0:
                 # Left start arc ends heading a + pi/2; on the right circle the
                 # heading at the point is c - pi/2.
-                yield "LR", (_mod2pi(a + _HALF_PI), _mod2pi(a - c + math.pi))
+                yield "LR", (mod2pi(a + _HALF_PI), mod2pi(a - c + math.pi))
             else:
-                yield "RL", (_mod2pi(_HALF_PI - a), _mod2pi(c - a + math.pi))
+                yield "RL", (mod2pi(_HALF_PI - a), mod2pi(c - a + math.pi))
             if gamma == 0.0:
                 break   # both intersections coincide
 
@@ -614,10 +392,13 @@ def _best_to_point(start, point, rho):
     dy = (point[1] - y0) / rho
     px, py = c * dx + s * dy, c * dy - s * dx
     best_word, best, best_len = "", (), math.inf
-    for word, seg in _point_candidates(px, py):
+    for word, seg in point_candidates(px, py):
         total = seg[0] + seg[1]
         if total < best_len:
             best_word, best, best_len = word, seg, total
+    if best_len == math.inf:
+        raise NoPathFound(f"no Dubins path from {fmt_tuple(start)} to the point {fmt_tuple(point)} "
+                          f"(rho {rho:.6g} m)")
     return best_word, best, best_len
 
 
@@ -647,9 +428,9 @@ def shortest_path_to_point(start, point, rho) -> DubinsPath:
     InvalidInput
         The pose or point is not finite numbers, or rho is not finite and > 0.
     """
-    start = _pose(start, "start")
-    point = _point(point, "point")
-    rho = _radius(rho)
+    start = check_pose(start, "start")
+    point = check_point(point, "point")
+    rho = check_positive(rho, "rho", "m")
     word, seg, _ = _best_to_point(start, point, rho)
     return _simple_path(start, word, seg, rho)
 
@@ -671,7 +452,7 @@ def shortest_length_to_point(start, point, rho) -> float:
     float
         Shortest distance to the point [m].
     """
-    start = _pose(start, "start")
-    point = _point(point, "point")
-    rho = _radius(rho)
+    start = check_pose(start, "start")
+    point = check_point(point, "point")
+    rho = check_positive(rho, "rho", "m")
     return _best_to_point(start, point, rho)[2] * rho

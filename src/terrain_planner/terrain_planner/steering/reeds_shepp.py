@@ -19,10 +19,10 @@ its end: goal rotated into the goal's frame, segments in reverse order).
 That is 44 closed-form solves, the set OMPL's ``ReedsSheppStateSpace`` uses;
 they cover the 48 words because the CCC formula yields C|C|C and C|CC alike
 (the sign of its last arc decides which).  Steering signs are those of
-:mod:`terrain_planner.dubins` (left +1, straight 0, right -1); a segment's
+:mod:`.dubins` (left +1, straight 0, right -1); a segment's
 signed length is its arc length [m], negative when driven in reverse.
 
-From a pose to a point with any final heading, :func:`rs_shortest_path_to_point`
+From a pose to a point with any final heading, :func:`shortest_path_to_point`
 is also closed form: the shortest path is of type CS, C|C or C|C(pi/2)S, each
 part forward or reverse (a characterisation derived for this module from the
 maximum principle and checked numerically, see there).
@@ -40,12 +40,12 @@ gap, so these cost at most ~1e-12 rho.  Where the paper's expressions cancel
 ahead or behind) they are rewritten with 1 - cos phi = 2 sin^2(phi / 2).
 
 A goal closer than ``START_TOL_M`` (1e-9 m) and ``START_TOL_RAD`` (1e-9 rad)
-to the start is the empty path, as in :mod:`terrain_planner.dubins`.  Beyond
+to the start is the empty path, as in :mod:`.dubins`.  Beyond
 that nothing is snapped, and the distance is only Hoelder-continuous: a
 lateral offset e costs about sqrt(8 e rho), so a goal 1.1e-9 m beside the
 start (rho = 1 m) gets a 9.4e-5 m parallel-parking manoeuvre, and one 5e-13 m
 off a turning circle a short cusped path where
-:func:`terrain_planner.dubins.shortest_path` snaps onto the circle.  The end
+:func:`.dubins.shortest_path` snaps onto the circle.  The end
 pose of a returned path matches the goal to float rounding, ~1e-13 (rho +
 length) [m]; the tests hold it to 1e-9.
 
@@ -59,15 +59,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
+from ..errors import NoPathFound, fmt_tuple
+from ._geometry import (HALF_PI as _HALF_PI, MIRROR as _MIRROR, TWO_PI as _TWO_PI, WordPath, check_point, check_pose,
+                        check_positive, relative)
+from .dubins import point_candidates as _dubins_point_candidates
 
-from .dubins import STEERING, _advance, _pose, _point, _radius, _relative
-from .dubins import _make_path as _dubins_segment
-from .dubins import _point_candidates as _dubins_point_candidates
-from .errors import InvalidInput
-
-__all__ = ["RSPath", "FAMILY_WORDS", "START_TOL_M", "START_TOL_RAD", "rs_words", "rs_shortest_path",
-           "rs_shortest_length", "rs_shortest_path_to_point", "rs_shortest_length_to_point"]
+__all__ = ["RSPath", "FAMILY_WORDS", "START_TOL_M", "START_TOL_RAD", "candidates", "shortest_path",
+           "shortest_length", "shortest_path_to_point", "shortest_length_to_point"]
 
 #: A goal closer than this to the start [m] (and than START_TOL_RAD in heading) is the empty path.
 START_TOL_M = 1e-9
@@ -75,18 +73,18 @@ START_TOL_M = 1e-9
 START_TOL_RAD = 1e-9
 
 _PI = math.pi
-_TWO_PI = 2.0 * math.pi
-_HALF_PI = 0.5 * math.pi
 #: Sign conditions accept this much noise, and smaller segment values become 0 [rad, rho].
 _ZERO = 1e-12
 #: Tolerance of tangency tests on squared distances [rho^2].
 _SQ_EPS = 1e-12
-#: Letter swap of the reflection symmetry.
-_MIRROR = {"L": "R", "R": "L", "S": "S"}
 
 
 def _m(angle: float) -> float:
-    """Angle wrapped to [-pi, pi] [rad] (the paper's M; -pi and pi both occur)."""
+    """Angle wrapped to [-pi, pi] [rad] (the paper's M; -pi and pi both occur).
+
+    Not :func:`._geometry.wrap_angle`: the formulas' sign tests need the closed interval (M(pi) is pi,
+    a forward arc, where wrap_angle gives -pi), and fmod keeps an angle already in range exact.
+    """
     v = math.fmod(angle, _TWO_PI)
     if v < -_PI:
         v += _TWO_PI
@@ -321,8 +319,9 @@ def _is_start(start, goal) -> bool:
 
 
 @dataclass(frozen=True)
-class RSPath:
-    """A path of arcs of radius rho and straights, each driven forward or in reverse.
+class RSPath(WordPath):
+    """A path of arcs of radius rho and straights, each driven forward or in reverse (a
+    :class:`.SteeringPath`).
 
     Parameters
     ----------
@@ -337,6 +336,9 @@ class RSPath:
         positive driven forward, negative driven in reverse.
     rho : float
         Turning radius of the arcs [m], > 0.
+
+    ``end``, ``sample``, ``positions``, ``simplified``, ``cusps`` and the rest
+    are :class:`._geometry.WordPath`'s.
     """
 
     start: tuple[float, float, float]
@@ -344,38 +346,10 @@ class RSPath:
     lengths: tuple[float, ...]
     rho: float
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "start", _pose(self.start, "RSPath.start"))
-        object.__setattr__(self, "rho", _radius(self.rho))
-        if not isinstance(self.word, str) or any(c not in STEERING for c in self.word):
-            raise InvalidInput(f"RSPath.word must use only the letters L, S, R, got {self.word!r}")
-        try:
-            if isinstance(self.lengths, (str, bytes)):
-                raise TypeError
-            lengths = tuple(float(v) for v in self.lengths)
-        except (TypeError, ValueError):
-            raise InvalidInput(f"RSPath.lengths must be numbers [m], got {self.lengths!r}") from None
-        if len(lengths) != len(self.word):
-            raise InvalidInput(f"RSPath has {len(self.word)} letters ({self.word!r}) "
-                               f"but {len(lengths)} lengths")
-        if not all(math.isfinite(v) for v in lengths):
-            raise InvalidInput(f"RSPath.lengths must be finite [m], got {self.lengths!r}")
-        object.__setattr__(self, "lengths", lengths)
-
     @property
     def length(self) -> float:
         """Total arc length [m], forward and reverse: the sum of |lengths|."""
         return sum(abs(v) for v in self.lengths)
-
-    @property
-    def reverse_length(self) -> float:
-        """Arc length driven in reverse [m]."""
-        return -sum(v for v in self.lengths if v < 0.0)
-
-    @property
-    def steering(self) -> tuple[int, ...]:
-        """Steering sign of each segment: +1 left, 0 straight, -1 right."""
-        return tuple(STEERING[c] for c in self.word)
 
     @property
     def directions(self) -> tuple[int, ...]:
@@ -400,165 +374,9 @@ class RSPath:
                 out[i] = nxt or 1
         return tuple(out)
 
-    @property
-    def cusps(self) -> int:
-        """Number of direction changes between consecutive non-zero segments."""
-        signs = [v > 0.0 for v in self.lengths if v != 0.0]
-        return sum(1 for a, b in zip(signs, signs[1:]) if a != b)
 
-    @property
-    def end(self) -> tuple[float, float, float]:
-        """End pose (x [m], y [m], theta [rad]) in closed form; theta not wrapped."""
-        x, y, theta = self.start
-        for letter, length in zip(self.word, self.lengths):
-            x, y, theta = _advance(x, y, theta, STEERING[letter], length, self.rho)
-        return x, y, theta
-
-    def simplified(self) -> RSPath:
-        """The same motion without zero-length segments, equal neighbours merged.
-
-        Returns
-        -------
-        RSPath
-            Neighbours merge only if they have the same letter *and* the same
-            direction: ``L`` +1 m then ``L`` -1 m is a cusp and stays.
-        """
-        word: list[str] = []
-        lengths: list[float] = []
-        for letter, length in zip(self.word, self.lengths):
-            if length == 0.0:
-                continue
-            if word and word[-1] == letter and (lengths[-1] > 0.0) == (length > 0.0):
-                lengths[-1] += length
-            else:
-                word.append(letter)
-                lengths.append(length)
-        return _make_path(self.start, "".join(word), tuple(lengths), self.rho)
-
-    def sample(self, spacing: float) -> np.ndarray:
-        """Poses along the path.
-
-        Parameters
-        ----------
-        spacing : float
-            Largest arc length between consecutive samples [m], > 0.
-
-        Returns
-        -------
-        numpy.ndarray
-            (M, 3) poses (x [m], y [m], theta [rad]).  The first row is
-            ``start`` and the last is ``end``, both exactly; every junction
-            between segments (so every cusp) is a row; each segment is cut
-            into equal pieces of at most ``spacing``.  Zero-length segments
-            add no row, so a zero-length path gives M = 1.  Headings are
-            continuous (unwrapped) and are the car's heading, also in reverse.
-        """
-        return self._sample(spacing)[0]
-
-    def sample_with_directions(self, spacing: float) -> tuple[np.ndarray, np.ndarray]:
-        """Poses along the path and the direction of travel between them.
-
-        Parameters
-        ----------
-        spacing : float
-            Largest arc length between consecutive samples [m], > 0.
-
-        Returns
-        -------
-        poses : numpy.ndarray
-            (M, 3) poses as returned by :meth:`sample`.
-        directions : numpy.ndarray
-            (M - 1,) int: +1 if the interval from pose i to pose i + 1 is
-            driven forward, -1 if in reverse.
-        """
-        poses, directions, _ = self._sample(spacing)
-        return poses, directions
-
-    def sample_with_curvature(self, spacing: float) -> tuple[np.ndarray, np.ndarray]:
-        """Poses along the path and the steering curvature between them.
-
-        Parameters
-        ----------
-        spacing : float
-            Largest arc length between consecutive samples [m], > 0.
-
-        Returns
-        -------
-        poses : numpy.ndarray
-            (M, 3) poses as returned by :meth:`sample`.
-        curvature : numpy.ndarray
-            (M - 1,) steering curvature [1/m] of the segment the interval from
-            pose i to pose i + 1 lies on: +1/rho left, 0 straight, -1/rho
-            right, whatever the direction of travel (dtheta/ds of the signed
-            arc length, as in :meth:`DubinsPath.sample_with_curvature`).
-        """
-        poses, _, curvature = self._sample(spacing)
-        return poses, curvature
-
-    def sample_motion(self, spacing: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Poses, directions and curvatures in one sampling: :meth:`sample_with_directions` and
-        :meth:`sample_with_curvature` together (the published path needs both).
-
-        Returns
-        -------
-        poses : numpy.ndarray
-            (M, 3) [m, m, rad].
-        directions : numpy.ndarray
-            (M - 1,) int, +1 / -1.
-        curvature : numpy.ndarray
-            (M - 1,) steering curvature [1/m].
-        """
-        return self._sample(spacing)
-
-    def _sample(self, spacing):
-        try:
-            if isinstance(spacing, (str, bytes)):
-                raise TypeError
-            spacing = float(spacing)
-        except (TypeError, ValueError):
-            raise InvalidInput(f"spacing must be a number [m], got {spacing!r}") from None
-        if not (math.isfinite(spacing) and spacing > 0.0):
-            raise InvalidInput(f"spacing must be finite and > 0 m, got {spacing!r}")
-        rho = self.rho
-        x, y, theta = self.start
-        blocks = [np.array([[x, y, theta]], dtype=float)]
-        directions = []
-        curvatures = []
-        for letter, length in zip(self.word, self.lengths):
-            if length == 0.0:
-                continue
-            steer = STEERING[letter]
-            if length > 0.0:
-                block = _dubins_segment((x, y, theta), letter, (length,), rho).sample(spacing)[1:]
-            else:
-                # Reversing with steering k traces the same curve as driving
-                # forward from the opposite heading with steering -k; only the
-                # heading differs, by pi.
-                block = _dubins_segment((x, y, theta + _PI), _MIRROR[letter], (-length,),
-                                        rho).sample(spacing)[1:]
-                block[:, 2] -= _PI
-            # The junction comes from the same scalar step as `end`, so the
-            # last sample equals `end` bit for bit.
-            x, y, theta = _advance(x, y, theta, steer, length, rho)
-            block[-1] = (x, y, theta)
-            blocks.append(block)
-            n = len(block)
-            directions.append(np.full(n, 1 if length > 0.0 else -1, dtype=int))
-            curvatures.append(np.full(n, steer / rho))
-        poses = np.vstack(blocks)
-        if directions:
-            return poses, np.concatenate(directions), np.concatenate(curvatures)
-        return poses, np.zeros(0, dtype=int), np.zeros(0)
-
-
-def _make_path(start, word, lengths, rho) -> RSPath:
-    """An RSPath from already validated parts, skipping __post_init__."""
-    path = object.__new__(RSPath)
-    object.__setattr__(path, "start", start)
-    object.__setattr__(path, "word", word)
-    object.__setattr__(path, "lengths", lengths)
-    object.__setattr__(path, "rho", rho)
-    return path
+#: An RSPath from parts the solvers have checked (:meth:`._geometry.WordPath._from_parts`).
+_make_path = RSPath._from_parts
 
 
 def _scaled(start, word, seg, rho) -> RSPath:
@@ -569,7 +387,7 @@ def _scaled(start, word, seg, rho) -> RSPath:
 # Pose to pose
 
 
-def rs_words(start, goal, rho) -> list[RSPath]:
+def candidates(start, goal, rho) -> list[RSPath]:
     """Every Reeds-Shepp candidate path between two poses.
 
     Parameters
@@ -594,10 +412,10 @@ def rs_words(start, goal, rho) -> list[RSPath]:
     InvalidInput
         A pose is not three finite numbers, or rho is not finite and > 0.
     """
-    start = _pose(start, "start")
-    goal = _pose(goal, "goal")
-    rho = _radius(rho)
-    paths = [_scaled(start, word, seg, rho) for word, seg, _ in _candidates(*_relative(start, goal, rho))]
+    start = check_pose(start, "start")
+    goal = check_pose(goal, "goal")
+    rho = check_positive(rho, "rho", "m")
+    paths = [_scaled(start, word, seg, rho) for word, seg, _ in _candidates(*relative(start, goal, rho))]
     paths.sort(key=lambda p: p.length)     # stable: ties keep the table order
     return paths
 
@@ -605,13 +423,20 @@ def rs_words(start, goal, rho) -> list[RSPath]:
 def _best(start, goal, rho):
     """(word, values [rho], length [rho]) of the shortest candidate; the first wins ties."""
     best = ("", (), math.inf)
-    for cand in _candidates(*_relative(start, goal, rho)):
+    for cand in _candidates(*relative(start, goal, rho)):
         if cand[2] < best[2]:
             best = cand
+    if best[2] == math.inf:
+        raise _no_path(start, goal, rho)
     return best
 
 
-def rs_shortest_path(start, goal, rho) -> RSPath:
+def _no_path(start, goal, rho) -> NoPathFound:
+    """The error of a pose pair without a solve (the 44 cover every pair: a bug if ever raised)."""
+    return NoPathFound(f"no Reeds-Shepp path from {fmt_tuple(start)} to {fmt_tuple(goal)} (rho {rho:.6g} m)")
+
+
+def shortest_path(start, goal, rho) -> RSPath:
     """The shortest Reeds-Shepp path between two poses.
 
     Parameters
@@ -624,7 +449,7 @@ def rs_shortest_path(start, goal, rho) -> RSPath:
     Returns
     -------
     RSPath
-        The shortest of :func:`rs_words`, simplified (zero-length segments
+        The shortest of :func:`candidates`, simplified (zero-length segments
         dropped, equal neighbours merged), so e.g. a goal 1 m straight behind
         gives ``S`` with lengths (-1,).  The empty path (word "", lengths ())
         if the goal is closer than ``START_TOL_M`` [m] and ``START_TOL_RAD``
@@ -635,17 +460,17 @@ def rs_shortest_path(start, goal, rho) -> RSPath:
     InvalidInput
         A pose is not three finite numbers, or rho is not finite and > 0.
     """
-    start = _pose(start, "start")
-    goal = _pose(goal, "goal")
-    rho = _radius(rho)
+    start = check_pose(start, "start")
+    goal = check_pose(goal, "goal")
+    rho = check_positive(rho, "rho", "m")
     if _is_start(start, goal):
         return _make_path(start, "", (), rho)
     word, seg, _ = _best(start, goal, rho)
     return _scaled(start, word, seg, rho).simplified()
 
 
-def rs_shortest_length(start, goal, rho) -> float:
-    """Length of :func:`rs_shortest_path` [m], without building any path.
+def shortest_length(start, goal, rho) -> float:
+    """Length of :func:`shortest_path` [m], without building any path.
 
     Parameters
     ----------
@@ -665,17 +490,20 @@ def rs_shortest_length(start, goal, rho) -> float:
     InvalidInput
         A pose is not three finite numbers, or rho is not finite and > 0.
     """
-    start = _pose(start, "start")
-    goal = _pose(goal, "goal")
-    rho = _radius(rho)
+    start = check_pose(start, "start")
+    goal = check_pose(goal, "goal")
+    rho = check_positive(rho, "rho", "m")
     if _is_start(start, goal):
         return 0.0
-    return _min_length(*_relative(start, goal, rho)) * rho
+    length = _min_length(*relative(start, goal, rho))
+    if length == math.inf:
+        raise _no_path(start, goal, rho)
+    return length * rho
 
 
 # ---------------------------------------------------------------------------
 # Pose to point (any final heading).  Candidates in the start frame in units
-# of rho, as (word, signed values); see rs_shortest_path_to_point for why
+# of rho, as (word, signed values); see shortest_path_to_point for why
 # these suffice.
 
 
@@ -735,17 +563,19 @@ def _best_to_point(start, point, rho):
     """(word, values [rho] snapped, length [rho]) of the shortest path to the point; first wins ties."""
     if math.hypot(point[0] - start[0], point[1] - start[1]) < START_TOL_M:
         return "", (), 0.0
-    px, py, _ = _relative(start, (point[0], point[1], start[2]), rho)
+    px, py, _ = relative(start, (point[0], point[1], start[2]), rho)
     best = ("", (), math.inf)
     for word, seg in _point_candidates(px, py):
         total = _seg_length(seg)
         if total < best[2]:
             best = (word, seg, total)
     word, seg, total = best
+    if total == math.inf:
+        raise _no_path(start, point, rho)
     return word, tuple(0.0 if -_ZERO <= v <= _ZERO else v for v in seg), total
 
 
-def rs_shortest_path_to_point(start, point, rho) -> RSPath:
+def shortest_path_to_point(start, point, rho) -> RSPath:
     """The shortest Reeds-Shepp path from a pose to a point, any final heading.
 
     Parameters
@@ -785,7 +615,7 @@ def rs_shortest_path_to_point(start, point, rho) -> RSPath:
     than 1e-12 rho longer.  The tests repeat that check with a 0.1 deg scan.
 
     Candidates, at most 56: the forward Dubins paths to the point
-    (:func:`terrain_planner.dubins.shortest_path_to_point`'s CS and CC
+    (:func:`.dubins.shortest_path_to_point`'s CS and CC
     candidates), the same driven wholly in reverse (the forward problem from
     heading theta + pi, mirrored), both with their arcs also driven the other
     way round their circles (which makes C|C out of CC), and the 16
@@ -798,15 +628,15 @@ def rs_shortest_path_to_point(start, point, rho) -> RSPath:
     InvalidInput
         The pose or point is not finite numbers, or rho is not finite and > 0.
     """
-    start = _pose(start, "start")
-    point = _point(point, "point")
-    rho = _radius(rho)
+    start = check_pose(start, "start")
+    point = check_point(point, "point")
+    rho = check_positive(rho, "rho", "m")
     word, seg, _ = _best_to_point(start, point, rho)
     return _scaled(start, word, seg, rho).simplified()
 
 
-def rs_shortest_length_to_point(start, point, rho) -> float:
-    """Length of :func:`rs_shortest_path_to_point` [m], without building it.
+def shortest_length_to_point(start, point, rho) -> float:
+    """Length of :func:`shortest_path_to_point` [m], without building it.
 
     Parameters
     ----------
@@ -827,7 +657,7 @@ def rs_shortest_length_to_point(start, point, rho) -> float:
     InvalidInput
         The pose or point is not finite numbers, or rho is not finite and > 0.
     """
-    start = _pose(start, "start")
-    point = _point(point, "point")
-    rho = _radius(rho)
+    start = check_pose(start, "start")
+    point = check_point(point, "point")
+    rho = check_positive(rho, "rho", "m")
     return _best_to_point(start, point, rho)[2] * rho
