@@ -301,11 +301,11 @@ def heuristic_case():
     region = Planner(PlannerSettings()).goal_region(goal, lattice)
 
     def case():
-        world._clear_maps.clear()  # as on a new map
+        world.clear_caches()  # as on a new map
         started = time.perf_counter()
         h = build_heuristic("dubins", world, lattice, region)
         total = time.perf_counter() - started
-        world._clear_maps.clear()
+        world.clear_caches()
         t0 = time.perf_counter()
         grid = CellGrid.for_world(world, lattice)
         cell_costs(world, grid)
