@@ -22,6 +22,23 @@ _hypothesis_settings.register_profile("terrain_planner", derandomize=True)
 _hypothesis_settings.load_profile("terrain_planner")
 
 
+def _no_local_constants():
+    # Hypothesis also draws numbers it finds in the project's imported modules ("local constants"),
+    # so a test's examples depended on which modules the run had imported: the footprint property
+    # found 13 paths alone and 9 in the full suite. Without them every run draws the same examples.
+    # (An internal of hypothesis, pinned in scripts/requirements-ros-venv.txt; skipped if it moves.)
+    try:
+        from hypothesis.internal.conjecture import providers
+    except ImportError:
+        return
+    if hasattr(providers, "_get_local_constants") and hasattr(providers, "Constants"):
+        empty = providers.Constants()
+        providers._get_local_constants = lambda: empty
+
+
+_no_local_constants()
+
+
 def pytest_configure(config):
     # lark (used by rosidl's parser, which rclpy loads) imports the deprecated sre_* modules.
     config.addinivalue_line('filterwarnings', "ignore:module 'sre_:DeprecationWarning")

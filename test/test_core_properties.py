@@ -89,18 +89,18 @@ COMMON = dict(deadline=None, derandomize=True,
 # Each property below is run inside a plain test that counts the examples on which the property
 # was really checked (a path found, costs compared, ...) and fails when fewer than the test's floor
 # did: a property that holds only because planning failed everywhere tests nothing.  The examples
-# are fixed (@seed, derandomize), so each count is the same on every run; the floors sit a little
-# under the counts measured, so that a small change of the planner does not trip them but a broken
-# one (every plan failing) does.
-# Floors, and (in the comments) the counts measured at 40b70db.
-FLOOR_EVERY = 16                # of 25: 20 found a path with each of dubins, chebyshev and none
+# are fixed (@seed, derandomize, and no "local constants": test/conftest.py), so each count is the
+# same on every run, alone or in the full suite; the floors sit a little under the counts measured,
+# so that a small change of the planner does not trip them but a broken one (every plan failing) does.
+# Floors, and (in the comments) the counts measured at 288460b.
+FLOOR_EVERY = 19                # of 25: 24 found a path with each of dubins, chebyshev and none
 FLOOR_GRIDS = 24                # of 30: 30
-FLOOR_ADMISSIBLE = 19           # of 25: 24 found a path with both at the same level
-FLOOR_OPTIMISED = 23            # of 30: 29
-FLOOR_OPTIMISED_GRIDS = 20      # of 25: 25
-FLOOR_CONTINUOUS = 21           # of 30: 26 found a path continuous in curvature
-FLOOR_FOOTPRINT = {"dubins": 17, "reeds_shepp": 10}   # of 40 drawn for both: 22 and 13
-# Only 2 of the 13 Reeds-Shepp paths reverse, so the reverse cost rules are checked on those 2:
+FLOOR_ADMISSIBLE = 18           # of 25: 23 found a path with both at the same level
+FLOOR_OPTIMISED = 22            # of 30: 27
+FLOOR_OPTIMISED_GRIDS = 18      # of 25: 23
+FLOOR_CONTINUOUS = 18           # of 30: 22 found a path continuous in curvature
+FLOOR_FOOTPRINT = {"dubins": 14, "reeds_shepp": 14}   # of 20 drawn for each: 17 and 18
+# Only 2 of the 18 Reeds-Shepp paths reverse, so the reverse cost rules are checked on those 2:
 # the floor is the count itself, and a planner change that reverses less must say so here.
 FLOOR_REVERSING = 2
 
@@ -400,12 +400,13 @@ def test_footprint_and_reverse_paths_pass_the_validator():
     found = {"dubins": [], "reeds_shepp": []}
     reversing = []
 
+    # One run of the property per motion model, so that each model gets its own examples.
     @seed(20261219)
-    @settings(max_examples=40, **COMMON)
+    @settings(max_examples=20, **COMMON)
     @given(st.one_of(worlds().map(lambda c: (c[0], True, 1.0, c[1], c[2])), grid_worlds()),
-           st.sampled_from(["dubins", "reeds_shepp"]), st.booleans(),
-           st.sampled_from([(1.0, 0.0), (1.2, 0.5), (2.0, 1.0), (1.0, 2.0)]))
-    def prop(case, motion_model, use_heading, penalties):
+           st.booleans(), st.sampled_from([(1.0, 0.0), (1.2, 0.5), (2.0, 1.0), (1.0, 2.0)]))
+    def prop(case, use_heading, penalties):
+        motion_model = current[0]
         world, allow_unknown, default_cost, start, goal = case
         goal = (*goal, 0.0) if use_heading else goal
         result, s = _plan(world, start, goal, "dubins", vehicle=VehicleParams(footprint=TXT1_FOOTPRINT),
@@ -429,7 +430,10 @@ def test_footprint_and_reverse_paths_pass_the_validator():
         if (result.directions < 0).any():
             reversing.append(case)
 
-    prop()
+    current = [None]
+    for motion_model in found:
+        current[0] = motion_model
+        prop()
     for motion_model, cases in found.items():
         at_least(cases, FLOOR_FOOTPRINT[motion_model], f"found a path with motion model {motion_model!r}")
     # The reverse rules and reverse costs are tested only where a path reverses.
