@@ -598,7 +598,7 @@ class PlannerNode(Node):
         unexpected exception wrapped with the stage it came from) with the time spent."""
         s = inputs.settings
         self.get_logger().info(
-            f"request #{request.seq}: planning with {s.search_heuristic}, {s.motion_model if s.reverses else 'dubins'}"
+            f"request #{request.seq}: planning with {s.search_heuristic}, {s.motion.name}"
             f"{', footprint' if s.footprint is not None else ''}, levels 1..{s.max_resolution}"
             f"{' (anytime)' if s.anytime else ''}, budget {s.max_planning_time} s / {s.max_iterations} states")
         started = time.monotonic()
