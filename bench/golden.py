@@ -77,7 +77,8 @@ if str(HERE) not in sys.path:
     sys.path.insert(0, str(HERE))
 
 from terrain_planner.errors import PlannerError  # noqa: E402
-from terrain_planner.planner import Planner, PlannerSettings  # noqa: E402
+from terrain_planner.planner import Planner  # noqa: E402
+from terrain_planner.settings import PlannerSettings  # noqa: E402
 from terrain_planner.routes import plan_route  # noqa: E402
 from terrain_planner.scenario import load_scenario  # noqa: E402
 from terrain_planner.vehicle import VehicleParams  # noqa: E402

@@ -35,7 +35,8 @@ sys.path.insert(0, str(HERE))
 import quality_worlds as qw  # noqa: E402
 
 from terrain_planner.steering.dubins import shortest_length  # noqa: E402
-from terrain_planner.planner import Planner, PlannerSettings  # noqa: E402
+from terrain_planner.planner import Planner  # noqa: E402
+from terrain_planner.settings import PlannerSettings  # noqa: E402
 from terrain_planner.scenario import load_scenario  # noqa: E402
 
 REFERENCES = HERE / "references.json"

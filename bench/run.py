@@ -29,7 +29,8 @@ sys.path.insert(0, str(HERE))
 import quality  # noqa: E402
 from worlds import field_100m, maze_50m, world_from  # noqa: E402
 
-from terrain_planner.planner import Planner, PlannerSettings  # noqa: E402
+from terrain_planner.planner import Planner  # noqa: E402
+from terrain_planner.settings import PlannerSettings  # noqa: E402
 from terrain_planner.scenario import load_scenario  # noqa: E402
 from terrain_planner.vehicle import VehicleParams  # noqa: E402
 
@@ -330,19 +331,16 @@ def peak_memory_i4(name="field_100m_i4_only", footprint=False, motion_model="dub
     code = (
         "import resource, sys, time; sys.path.insert(0, %r)\n"
         "from worlds import field_100m, world_from\n"
-        "from terrain_planner.planner import Planner, PlannerSettings\n"
-        "from terrain_planner.heuristics import build_heuristic\n"
-        "from terrain_planner.search import Budget, astar\n"
+        "from terrain_planner.planner import Planner\n"
+        "from terrain_planner.search import Budget\n"
+        "from terrain_planner.settings import PlannerSettings\n"
         "from terrain_planner.vehicle import VehicleParams\n"
         "occ, g, terrain, start, goal = field_100m()\n"
         "world = world_from(occ, g, terrain)\n"
-        "s = PlannerSettings(vehicle=VehicleParams(footprint=%r), motion_model=%r)\n"
+        "s = PlannerSettings(vehicle=VehicleParams(footprint=%r), motion_model=%r, analytic_expansion=False)\n"
         "planner = Planner(s)\n"
-        "lat = planner.lattice(4, start[2], min(s.sample_spacing, 0.09))\n"
-        "region = planner.goal_region(goal, lat)\n"
-        "fp = planner._footprint_checker(world, lat.sample_spacing)\n"
-        "t = time.perf_counter(); h = build_heuristic(planner.motion.heuristic, world, lat, region)\n"
-        "o = astar(world, lat, region, h, start, Budget(600, 10**8), footprint=fp)\n"
+        "request = planner.check_inputs(world, start, goal); t = time.perf_counter()\n"
+        "o = planner.search_level(world, request, 4, Budget(600, 10**8)).outcome\n"
         "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, o.explored, o.cost,"
         " time.perf_counter() - t)\n") % (str(HERE), TXT1_FOOTPRINT if footprint else (), motion_model)
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)

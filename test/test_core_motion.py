@@ -18,7 +18,8 @@ import pytest
 
 from core_helpers import assert_valid, box, world_with
 from terrain_planner.errors import InvalidInput
-from terrain_planner.planner import Planner, PlannerSettings
+from terrain_planner.planner import Planner
+from terrain_planner.settings import PlannerSettings
 from terrain_planner.steering import ContinuousCurvature, Dubins, ReedsShepp
 from terrain_planner.vehicle import MOTION_MODELS, Lattice, MotionModel, Primitive, VehicleParams
 

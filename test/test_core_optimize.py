@@ -18,7 +18,8 @@ from core_helpers import box, region, world_with
 from terrain_planner import optimize
 from terrain_planner.connections import ConnectionChecker
 from terrain_planner.optimize import PathOptimizer, Piece
-from terrain_planner.planner import Planner, PlannerSettings
+from terrain_planner.planner import Planner
+from terrain_planner.settings import PlannerSettings
 from terrain_planner.steering import Dubins as dubins_steering
 from terrain_planner.steering import ReedsShepp as reeds_shepp_steering
 from terrain_planner.steering.dubins import DubinsPath

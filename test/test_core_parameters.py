@@ -12,7 +12,7 @@ from terrain_planner.errors import InvalidInput
 from terrain_planner.footprint import Footprint
 from terrain_planner.parameters import (PARAMETERS, MapOptions, check_values, defaults, map_options_from_values,
                                         markdown_table, settings_from_values, values_from_settings)
-from terrain_planner.planner import PlannerSettings
+from terrain_planner.settings import PlannerSettings
 from terrain_planner.scenario import load_scenario
 from terrain_planner.vehicle import VehicleParams
 

@@ -20,7 +20,8 @@ from hypothesis import strategies as st
 from core_helpers import assert_valid, box, region, world_with
 from terrain_planner.errors import PlannerError, PlanningTimeout
 from terrain_planner.grids import GridGeometry
-from terrain_planner.planner import Planner, PlannerSettings
+from terrain_planner.planner import Planner
+from terrain_planner.settings import PlannerSettings
 from terrain_planner.terrain import CostGrid, TerrainModel
 from terrain_planner.validation import count_cusps, path_directions, validate_path
 from terrain_planner.vehicle import VehicleParams

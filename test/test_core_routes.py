@@ -15,7 +15,8 @@ import pytest
 from core_helpers import assert_valid, box, world_with
 from terrain_planner.steering.dubins import shortest_length_to_point
 from terrain_planner.errors import GoalInCollision, InvalidInput, PlanningCanceled
-from terrain_planner.planner import Planner, PlannerSettings
+from terrain_planner.planner import Planner
+from terrain_planner.settings import PlannerSettings
 from terrain_planner.routes import (EXACT_GOALS, HEURISTIC_METHOD, MAX_GOALS, cost_matrix, exact_order,
                                     heuristic_order, nearest_neighbour_order, plan_route, route_cost)
 from terrain_planner.scenario import load_scenario, scenario_from_dict

@@ -12,7 +12,8 @@ from core_helpers import assert_valid, box, region, world_with
 from terrain_planner.errors import (GoalInCollision, GoalOutsideMap, GridTooLarge, InvalidInput, NoPathFound,
                                     PlanningCanceled, PlanningTimeout, StartInCollision, StartOutsideMap)
 from terrain_planner.grids import GridGeometry
-from terrain_planner.planner import Planner, PlannerSettings
+from terrain_planner.planner import Planner
+from terrain_planner.settings import PlannerSettings
 from terrain_planner.terrain import CostGrid, TerrainModel, TerrainRegion, make_polygon
 from terrain_planner.world import OccupancyGrid, World
 

@@ -14,7 +14,8 @@ import pytest
 from core_helpers import box, world_with
 from terrain_planner import validation
 from terrain_planner.grids import GridGeometry
-from terrain_planner.planner import Planner, PlannerSettings
+from terrain_planner.planner import Planner
+from terrain_planner.settings import PlannerSettings
 from terrain_planner.terrain import CostGrid, TerrainModel
 from terrain_planner.validation import KINDS, count_cusps, path_directions, validate_path
 from terrain_planner.world import OccupancyGrid, World

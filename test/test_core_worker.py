@@ -15,7 +15,9 @@ import pytest
 
 from core_helpers import assert_valid, box, world_with
 from terrain_planner.errors import PlanningCanceled
-from terrain_planner.planner import Planner, PlannerSettings, PlanResult
+from terrain_planner.planner import Planner
+from terrain_planner.result import PlanResult
+from terrain_planner.settings import PlannerSettings
 from terrain_planner.worker import Job, PlanningWorker
 
 STUCK = 30.0                    # [s] wall-clock timeout for a stuck test only

@@ -28,7 +28,8 @@ from .errors import InvalidInput, PlannerError, UnexpectedError
 from .heuristics import HEURISTICS
 from .maps import one_line
 from .parameters import DEFAULT_MAX_CELLS
-from .planner import Planner, PlanResult, describe_levels
+from .planner import Planner
+from .result import PlanResult, describe_levels
 from .result import report_of_error, report_of_plan, report_of_route
 from .routes import RouteResult, plan_route
 from .footprint import Footprint

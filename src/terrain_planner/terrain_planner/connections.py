@@ -73,10 +73,13 @@ class ConnectionChecker:
         Its ``reverse_penalty`` is the cost factor of pieces driven in
         reverse, its ``change_direction_penalty`` the cost of each cusp inside
         a connection [m]; without it, reversing costs nothing extra.
+    check : callable, optional
+        A planning budget's ``check``: building the flat-cost map (the first plan on a new terrain)
+        calls it every few milliseconds and stops when it raises.
     """
 
     def __init__(self, world: World, reach: float, spacing: float, footprint=None,
-                 motion: MotionModel | None = None) -> None:
+                 motion: MotionModel | None = None, check=None) -> None:
         self.world = world
         self.reach = float(reach)
         self.spacing = float(spacing)
@@ -91,6 +94,8 @@ class ConnectionChecker:
         # is marked but this one, with cells of one piece (at most ~0.1 m), still spares most pieces
         # the exact test.
         self.piece_clear = world.clear_map(self.spacing, cells_per_reach=1, margin=margin)
+        if check is not None:  # each map may take milliseconds on a new world
+            check()
         # A pose whose reference point is in an obstacle collides, when the outline holds that point.
         self._points_refuse = footprint is None or bool(
             shapely.Polygon(footprint.footprint.hull).covers(shapely.Point(0.0, 0.0)))
@@ -98,7 +103,7 @@ class ConnectionChecker:
         self._uniform = terrain.is_uniform
         self._default = terrain.default_cost
         # Where one cost holds all around a cell (the search's flat-cost map), no point test is needed.
-        self._flat = None if terrain.is_uniform else terrain.flat_map(world.bounds, self.reach)
+        self._flat = None if terrain.is_uniform else terrain.flat_map(world.bounds, self.reach, check)
         self._flat_costs = None if self._flat is None else np.frombuffer(self._flat.costs, dtype=np.float64)
         #: Connections asked about, and how many were free [count].
         self.checked = 0

@@ -206,12 +206,13 @@ class Heuristic:
         return self.values[iy, ix, self.grid.heading_layer(theta)]
 
 
-def cell_costs(world: World, grid: CellGrid, probes: int = 3) -> np.ndarray:
+def cell_costs(world: World, grid: CellGrid, probes: int = 3, check=None) -> np.ndarray:
     """Terrain cost at each cell centre, +inf where the cell is blocked.
 
     A cell counts as blocked only when all ``probes`` x ``probes`` points
     spread over it are, so a passage narrower than a cell stays open to the
-    wavefront (a car state may lie in the free part of a cell).
+    wavefront (a car state may lie in the free part of a cell).  ``check``, a budget's check,
+    stops the terrain's evaluation within a few milliseconds (:meth:`.terrain.TerrainModel.cost_on_grid`).
 
     Returns
     -------
@@ -219,7 +220,7 @@ def cell_costs(world: World, grid: CellGrid, probes: int = 3) -> np.ndarray:
         (ny, nx) normalised costs.
     """
     xs, ys = grid.centres()
-    t = world.terrain.cost_on_grid(xs, ys)
+    t = world.terrain.cost_on_grid(xs, ys, check)
     offsets = (np.arange(probes) + 0.5) / probes - 0.5
     blocked = np.ones(t.shape, dtype=bool)
     for ox in offsets:
@@ -495,7 +496,7 @@ def build_heuristic(name: str, world: World, lattice: Lattice, goal: GoalRegion,
             values = np.maximum(values, lattice.step * np.maximum(gap - 1, 0)[None, None, :])
     else:
         rows, cols = goal.seed_ranges(grid)
-        t = cell_costs(world, grid)
+        t = cell_costs(world, grid, check=check_budget)
         # The goal cells are targets even where their centre is blocked.
         goal_t = t[rows, cols]
         t[rows, cols] = np.where(np.isinf(goal_t), 1.0, goal_t)

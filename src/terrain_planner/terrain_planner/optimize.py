@@ -32,7 +32,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .connections import ConnectionChecker
-from .steering import Steering, SteeringPath
+from .steering import Steering, SteeringPath, wrap_angle
+from .steering.dubins import DubinsPath
+from .steering.reeds_shepp import RSPath
+from .vehicle import Lattice
 
 
 @dataclass
@@ -52,6 +55,58 @@ class Piece:
     path: SteeringPath
     poses: np.ndarray
     cost: float
+
+
+def lattice_pieces(outcome, lattice: Lattice) -> list[Piece]:
+    """The search's path as exact pieces: one single-segment path per primitive, of the primitive's
+    own radius (rho over its steering) and length, Dubins forward and Reeds-Shepp in reverse, then
+    the shot."""
+    rho = lattice.vehicle.min_turning_radius
+    pieces = []
+    for (x, y, t), a in zip(outcome.states[:-1], outcome.primitives):
+        prim, length = lattice.motions[a], lattice.lengths[a]
+        letter = "L" if prim.steering > 0 else "R" if prim.steering < 0 else "S"
+        radius = rho / abs(prim.steering) if prim.steering else rho
+        start = (float(x), float(y), float(t))
+        pieces.append(Piece(DubinsPath(start, letter, (length,), radius) if prim.direction > 0 else
+                            RSPath(start, letter, (-length,), radius), None, 0.0))
+    if outcome.shot is not None and outcome.shot.word:
+        pieces.append(Piece(outcome.shot, None, 0.0))
+    return pieces
+
+
+def junction_cusps(pieces) -> np.ndarray:
+    """(len - 1,) whether the direction changes where piece k meets piece k + 1."""
+    ends = [p.path.end_directions for p in pieces]
+    flags, last = [], 0
+    for first, final in ends:
+        if first:
+            flags.append(bool(last) and first != last)
+            last = final
+        else:
+            flags.append(False)
+    return np.array(flags[1:], dtype=bool)
+
+
+def sample_chain(paths, spacing: float, first: np.ndarray, with_directions: bool = False):
+    """Poses along a chain of exact paths, at most ``spacing`` apart [m] (headings wrapped), and the
+    curvature at each pose [1/m]; where a path's curvature jumps (a Dubins path's junctions, or
+    where two paths meet) a pose takes the curvature of what follows it.  With ``with_directions``,
+    also the direction of travel (+1 / -1) of each interval between poses."""
+    poses, kappas, dirs, end = [np.asarray(first, dtype=float)[:1]], [], [], 0.0
+    for path in paths:
+        samples = path.sample(spacing)
+        if len(samples.poses) > 1:  # an empty path keeps the curvature of what came before
+            end = samples.curvature[-1]
+        dirs.append(samples.directions)
+        poses.append(samples.poses[1:])
+        kappas.append(samples.curvature[:-1])
+    out = np.concatenate(poses)
+    out[:, 2] = wrap_angle(out[:, 2])
+    curvature = np.concatenate(kappas + [np.array([end])])
+    if with_directions:
+        return out, curvature, np.concatenate(dirs) if dirs else np.zeros(0, dtype=np.int64)
+    return out, curvature
 
 
 class PathOptimizer:

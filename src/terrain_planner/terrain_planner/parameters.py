@@ -8,7 +8,7 @@ to it).  Nothing here imports ROS.
 
 A row's ``target`` says where its value goes: ``vehicle.FIELD`` (a
 :class:`.vehicle.VehicleParams` field), ``settings.FIELD`` (a
-:class:`.planner.PlannerSettings` field), ``map.FIELD`` (:class:`MapOptions`)
+:class:`.settings.PlannerSettings` field), ``map.FIELD`` (:class:`MapOptions`)
 or ``node`` (read by the node itself).
 """
 
@@ -21,7 +21,7 @@ from .errors import InvalidInput
 from .footprint import Footprint
 from .heuristics import HEURISTICS
 from .maps import MASK_KINDS
-from .planner import PlannerSettings
+from .settings import PlannerSettings
 from .search import COST_MODELS
 from .vehicle import MOTION_MODELS, VehicleParams
 from .world import check_map_options

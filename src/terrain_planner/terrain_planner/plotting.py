@@ -84,7 +84,7 @@ def plot_plan(path, world, start, goal, result=None, goal_half_width=None, title
     if goal_half_width is not None:
         half = goal_half_width
     else:
-        from .planner import PlannerSettings
+        from .settings import PlannerSettings
         half = result.goal_half_width if result is not None else PlannerSettings().goal_half_width()
     ax.add_patch(Rectangle((goal[0] - half, goal[1] - half), 2 * half, 2 * half, fill=False,
                            edgecolor="green", lw=2, zorder=6))

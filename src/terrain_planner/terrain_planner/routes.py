@@ -51,7 +51,8 @@ import numpy as np
 
 from .errors import InvalidInput, PlannerError, PlanningCanceled
 from .heuristics import build_heuristic
-from .planner import Planner, reverse_length
+from .planner import Planner
+from .result import reverse_length
 from .search import Budget
 from .world import World
 

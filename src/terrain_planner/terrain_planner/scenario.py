@@ -40,7 +40,7 @@ import numpy as np
 from .errors import InvalidInput
 from .maps import clip, load_map, map_from_meta, mask_costs, quote, read_yaml
 from .parameters import DEFAULT_MAX_CELLS
-from .planner import PlannerSettings
+from .settings import PlannerSettings
 from .terrain import CostGrid, TerrainModel, TerrainRegion, make_polygon
 from .vehicle import VehicleParams
 from .world import World

@@ -228,8 +228,10 @@ class SearchOutcome:
         ends with one (its cost is in ``cost``).
     piece_costs : numpy.ndarray
         The terrain cost of each action, then of the shot if any
-        [normalised m], penalties included (a cusp's on the piece after it);
-        they add up to ``cost``.
+        [normalised m], the reverse penalty and the cusps inside a shot
+        included; a cusp where two pieces meet is not (it is the junction's,
+        as :class:`.optimize.PathOptimizer` counts it), so they add up to
+        ``cost`` less ``change_direction_penalty`` per such cusp.
     directions : numpy.ndarray
         (N - 1,) direction of each primitive taken: +1 forward, -1 reverse.
     primitives : numpy.ndarray
@@ -326,6 +328,7 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     h_values = heuristic.values
     h_flat = np.where(np.isfinite(h_values), np.rint(h_values * COST_SCALE), _INF).astype(np.int64).ravel()
     h_of = memoryview(h_flat)
+    budget.check()  # the tables above scale with the grid; the maps below may be built now
     terrain = world.terrain
     literal = cost_model == "paper_eq5"
     prune = D == 2 and not literal
@@ -340,7 +343,7 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     # States with no obstacle, or one terrain cost, within one action's reach (and the footprint's
     # beyond it) skip the exact tests.
     clear = world.clear_map(reach, margin=0.0 if footprint is None else footprint.margin)
-    flat = None if terrain.is_uniform else terrain.flat_map(world.bounds, reach)
+    flat = None if terrain.is_uniform else terrain.flat_map(world.bounds, reach, budget.check)
     clear_flags = clear.flags
     flat_costs = None if flat is None else flat.costs
     if flat is not None and (flat.origin, flat.cell, flat.nx, flat.ny) != (clear.origin, clear.cell, clear.nx, clear.ny):
@@ -500,6 +503,15 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
         explored_states=budget.expansions, generated_states=budget.generated)
 
 
+def _junction_flags(directions: np.ndarray, shot) -> np.ndarray:
+    """Whether a cusp precedes each piece of a path: its primitives (directions +1 / -1), then the
+    shot if any; as the search charges them (never the first piece, nor an empty shot)."""
+    flags = np.r_[np.zeros(min(1, len(directions)), dtype=bool), directions[1:] != directions[:-1]]
+    if shot is not None:
+        flags = np.r_[flags, bool(shot.word) and len(directions) > 0 and shot.end_directions[0] != directions[-1]]
+    return flags
+
+
 def _scaled(t: float, h: int) -> int:
     return _INF if h >= _INF or not t < math.inf else int(round(t * h))
 
@@ -531,5 +543,8 @@ def _outcome(goal_id, table, lattice, explored, search_time, shot=None, total=No
     steps = np.diff(costs[chain]) / COST_SCALE
     if shot is not None:
         steps = np.append(steps, (int(total) - int(costs[goal_id])) / COST_SCALE)
+    # The search counts a cusp on the state after it; a piece's own cost leaves it to the junction
+    # (the convention of the post-processing), and ``cost`` keeps it.
+    steps -= lattice.motion.change_direction_penalty * _junction_flags(direction[primitives], shot)
     return SearchOutcome(path, steering[primitives], cost, explored, len(xs), tree, search_time, shot, steps,
                          direction[primitives], primitives)

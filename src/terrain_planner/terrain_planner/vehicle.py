@@ -174,7 +174,7 @@ class MotionModel:
 
     @classmethod
     def from_settings(cls, settings) -> MotionModel:
-        """The model a :class:`.planner.PlannerSettings` asks for: its ``motion_model`` (the
+        """The model a :class:`.settings.PlannerSettings` asks for: its ``motion_model`` (the
         paper's forward-only car in paper mode), heuristic and penalties, its vehicle's radius."""
         _named_primitives(settings.motion_model)   # refused in paper mode too
         name = PAPER_MOTION_MODEL if settings.paper_mode else settings.motion_model
