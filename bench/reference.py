@@ -13,7 +13,8 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from terrain_planner.heuristics import CellGrid, GoalRegion, _moves, cell_costs, move_edges
+from terrain_planner.heuristics import cell_costs, move_edges, neighbourhood_moves
+from terrain_planner.space import CellGrid, GoalRegion
 from terrain_planner.vehicle import Lattice
 from terrain_planner.world import World
 
@@ -32,7 +33,7 @@ def scipy_heuristic(world: World, lattice: Lattice, goal: GoalRegion, name: str 
     t = cell_costs(world, grid)
     rows, cols = goal.seed_ranges(grid)
     t[rows, cols] = np.where(np.isinf(t[rows, cols]), 1.0, t[rows, cols])
-    moves = _moves(name, grid, lattice)
+    moves = neighbourhood_moves(name, grid, lattice)
     edge_ok, edge_index = move_edges(world, grid, moves)
     from_heading, di, dj = moves
     K, nx, ny = grid.n_headings, grid.nx, grid.ny

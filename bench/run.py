@@ -264,7 +264,7 @@ def terrain_case():
     import numpy as np
     from shapely.geometry import Polygon
 
-    from terrain_planner.heuristics import CellGrid
+    from terrain_planner.space import CellGrid
     from terrain_planner.terrain import TerrainModel, TerrainRegion
     from terrain_planner.vehicle import Lattice, VehicleParams
     from terrain_planner.world import World
@@ -293,7 +293,8 @@ def heuristic_case():
     import numpy as np
     from reference import scipy_heuristic
 
-    from terrain_planner.heuristics import build_heuristic, cell_costs, CellGrid, _moves, move_edges
+    from terrain_planner.heuristics import build_heuristic, cell_costs, move_edges, neighbourhood_moves
+    from terrain_planner.space import CellGrid
     from terrain_planner.vehicle import Lattice
 
     occ, geometry, terrain, start, goal = field_100m()
@@ -311,7 +312,7 @@ def heuristic_case():
         grid = CellGrid.for_world(world, lattice)
         cell_costs(world, grid)
         t1 = time.perf_counter()
-        move_edges(world, grid, _moves("dubins", grid, lattice))
+        move_edges(world, grid, neighbourhood_moves("dubins", grid, lattice))
         t2 = time.perf_counter()
         ref = scipy_heuristic(world, lattice, region)
         finite = np.isfinite(ref["values"])

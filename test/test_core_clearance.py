@@ -112,7 +112,8 @@ def test_states_on_cell_edges_still_get_their_sweep_checked():
     import math
 
     from terrain_planner.errors import NoPathFound
-    from terrain_planner.heuristics import GoalRegion, build_heuristic
+    from terrain_planner.heuristics import build_heuristic
+    from terrain_planner.space import GoalRegion
     from terrain_planner.search import Budget, astar
 
     lattice = Lattice(VehicleParams(), 1)

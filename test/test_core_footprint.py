@@ -15,7 +15,7 @@ import shapely
 
 from core_helpers import box
 from terrain_planner.errors import InvalidInput
-from terrain_planner.footprint import (INDEX_KEY, Footprint, FootprintChecker, _cell_boxes, _offset_convex,
+from terrain_planner.footprint import (INDEX_KEY, Footprint, FootprintChecker, cell_boxes, offset_convex,
                                        sweep_tolerance)
 from terrain_planner.grids import GridGeometry
 from terrain_planner.vehicle import Lattice, VehicleParams, arc_points
@@ -186,7 +186,7 @@ def test_offset_contains_the_grown_hull_and_stays_close(seed):
         pts = np.array([[0, 0], [1, 0.05], [1, -0.05]])  # very acute corner (5.7 degrees)
     hull = Footprint.from_points(shapely.get_coordinates(shapely.MultiPoint(pts).convex_hull)[:-1]).hull
     eps = float(rng.uniform(1e-4, 0.05))
-    grown = _offset_convex(hull, eps)
+    grown = offset_convex(hull, eps)
     poly = shapely.Polygon(grown)
     assert poly.is_valid
     assert poly.contains(shapely.Polygon(hull).buffer(eps, quad_segs=64))
@@ -219,7 +219,7 @@ def test_cell_boxes_cover_exactly_the_true_cells():
     values = rng.random((37, 53)) < 0.3
     values[5:15, 10:20] = True  # a block: stacked runs merge
     g = GridGeometry(53, 37, 0.0625, (-1.25, 0.5))
-    boxes = _cell_boxes(values, g)
+    boxes = cell_boxes(values, g)
     rows, cols = np.nonzero(values)
     cells = shapely.union_all(shapely.box(-1.25 + cols * 0.0625, 0.5 + rows * 0.0625,
                                           -1.25 + (cols + 1) * 0.0625, 0.5 + (rows + 1) * 0.0625))
@@ -227,7 +227,7 @@ def test_cell_boxes_cover_exactly_the_true_cells():
     assert len(boxes) < len(rows)
     assert shapely.symmetric_difference(cells, merged).area == 0
     assert merged.area == pytest.approx(values.sum() * 0.0625 ** 2)
-    assert _cell_boxes(np.zeros((3, 4), bool), GridGeometry(4, 3, 1.0)).shape == (0, 4)
+    assert cell_boxes(np.zeros((3, 4), bool), GridGeometry(4, 3, 1.0)).shape == (0, 4)
 
 
 def test_index_is_built_once_per_world():

@@ -8,7 +8,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from core_helpers import box, region, world_with
-from terrain_planner.heuristics import CellGrid, GoalRegion, _moves, build_heuristic, cell_costs, move_edges
+from terrain_planner.heuristics import build_heuristic, cell_costs, move_edges, neighbourhood_moves
+from terrain_planner.space import CellGrid, GoalRegion
 from terrain_planner.vehicle import Lattice, VehicleParams
 
 LATTICE = Lattice(VehicleParams(), 1)
@@ -105,7 +106,7 @@ def test_bucket_wavefront_equals_scipy_dijkstra(name):
     rows, cols = goal.seed_ranges(grid)
     goal_t = t[rows, cols]
     t[rows, cols] = np.where(np.isinf(goal_t), 1.0, goal_t)
-    from_heading, di, dj = moves = _moves(name, grid, lattice)
+    from_heading, di, dj = moves = neighbourhood_moves(name, grid, lattice)
     edge_ok, edge_index = move_edges(world, grid, moves)
     K = grid.n_headings
     src, dst, wgt = [], [], []
@@ -153,7 +154,7 @@ def test_a_goal_in_the_last_column_is_reachable_by_the_wavefront(name):
 
 def test_the_search_cell_lookup_is_the_grid_rule():
     """The search's fast (x, y) -> cell function floors as grids.cell_index does, and clips as cell_of."""
-    from terrain_planner.heuristics import CellGrid
+    from terrain_planner.space import CellGrid
 
     grid = CellGrid((-1.3, 2.1), 0.4487989505128276, 23, 17, 8)
     flat = grid.flat_cell_function()
@@ -162,3 +163,60 @@ def test_the_search_cell_lookup_is_the_grid_rule():
     ys = np.concatenate([rng.uniform(0, 11, 2000), 2.1 + np.arange(24) * grid.dx * 0.7])
     ix, iy = grid.cell_of(xs, ys)
     assert [flat(float(x), float(y)) for x, y in zip(xs, ys)] == (iy * grid.nx + ix).tolist()
+
+
+class AskedOnly:
+    """A heuristic that is not a grid (``as_grid`` None): the search must ask it; ``rule`` gives
+    the value of one state."""
+
+    def __init__(self, name, rule, build_time=0.0):
+        self.name, self.rule, self.build_time, self.asked = name, rule, build_time, 0
+
+    def value(self, x, y, theta):
+        self.asked += 1
+        return self.rule(x, y, theta)
+
+    def at(self, x, y, theta):
+        return np.vectorize(self.value, otypes=[float])(x, y, theta)
+
+    def as_grid(self):
+        return None
+
+
+def test_a_heuristic_that_is_not_a_grid_plugs_in_and_plans():
+    """The max of the dubins wavefront and the obstacle-free Dubins distance to the goal, asked
+    state by state, guides the search to a valid path; the wavefront itself behind the same
+    interface plans exactly as the grid does (the search asks it at the cells it indexes)."""
+    from core_helpers import assert_valid
+    from terrain_planner.heuristics import CostToGo
+    from terrain_planner.planner import Planner
+    from terrain_planner.settings import PlannerSettings
+
+    world = world_with(bounds=(0, 0, 14, 10), obstacles=[box(5, 0, 6, 6.5), box(9, 3.5, 10, 10)],
+                       regions=[region(4.0, 1, 7, 5, 10)])
+    start, goal = (1.5, 1.5, 0.0), (12.5, 8.5)
+    settings = PlannerSettings()
+    built = []
+
+    def max_of_wave_and_dubins(world, lattice, region, check):
+        wave = Planner(settings).wavefront(world, lattice, region, check)
+        motion = lattice.motion
+
+        def rule(x, y, theta):
+            return max(wave.value(x, y, theta), motion.lower_bound((x, y, theta), (region.x, region.y)))
+        built.append(AskedOnly("max(dubins, Dubins distance)", rule, wave.build_time))
+        return built[-1]
+
+    result = Planner(settings, heuristics=max_of_wave_and_dubins).plan(world, start, goal)
+    assert isinstance(built[0], CostToGo) and built[0].asked > 0
+    assert_valid(result, world, start, goal, settings)
+    baseline = Planner(settings).plan(world, start, goal)
+    assert result.length < 1.1 * baseline.length  # guided as well as by the wavefront alone
+
+    def wave_asked(world, lattice, region, check):
+        wave = Planner(settings).wavefront(world, lattice, region, check)
+        return AskedOnly("dubins, asked", wave.value, wave.build_time)
+
+    same = Planner(settings, heuristics=wave_asked).plan(world, start, goal)
+    assert (same.explored_states, same.generated_states) == (baseline.explored_states, baseline.generated_states)
+    assert same.cost == baseline.cost and np.array_equal(same.path, baseline.path)

@@ -312,7 +312,7 @@ def _place(shape: np.ndarray, poses: np.ndarray) -> np.ndarray:
     return np.stack([poses[..., 0, None] + c * gx - s * gy, poses[..., 1, None] + s * gx + c * gy], axis=-1)
 
 
-def _offset_convex(hull: np.ndarray, eps: float) -> np.ndarray:
+def offset_convex(hull: np.ndarray, eps: float) -> np.ndarray:
     """A convex polygon containing ``hull (+) disk(eps)``, its vertices within sqrt(2) eps of the hull's.
 
     Every edge of the counter-clockwise ``hull`` (V, 2) moves out by ``eps`` [m];
@@ -382,7 +382,7 @@ class _ObstacleIndex:
         boxes = [np.empty((0, 4))]
         xmin, ymin, xmax, ymax = world.bounds
         for raster in world.rasters:
-            boxes.append(_cell_boxes(np.asarray(raster.values, dtype=bool), raster.geometry))
+            boxes.append(cell_boxes(np.asarray(raster.values, dtype=bool), raster.geometry))
             if raster.outside:
                 gx0, gy0, gx1, gy1 = raster.geometry.bounds
                 outside = [(xmin, ymin, min(gx0, xmax), ymax), (max(gx1, xmin), ymin, xmax, ymax),
@@ -400,7 +400,7 @@ class _ObstacleIndex:
         self.tree = shapely.STRtree(self.geoms) if len(self.geoms) else None
 
 
-def _cell_boxes(values: np.ndarray, geometry) -> np.ndarray:
+def cell_boxes(values: np.ndarray, geometry) -> np.ndarray:
     """Boxes (xmin, ymin, xmax, ymax) [m] whose union is exactly the true cells of a boolean layer.
 
     Runs of true cells along each row, then equal runs in consecutive rows stacked into one box.
@@ -513,7 +513,7 @@ class FootprintChecker:
         self.eps = sweep_tolerance(self.spacing, self.max_curvature, footprint.circumradius,
                                    self.max_curvature_rate)
         #: (G, 2) the footprint's hull offset outward by eps, robot frame [m], counter-clockwise.
-        self.grown = _offset_convex(footprint.hull, self.eps)
+        self.grown = offset_convex(footprint.hull, self.eps)
         self.grown.setflags(write=False)
         self._index = obstacle_index(world)
         self._tree = self._index.tree

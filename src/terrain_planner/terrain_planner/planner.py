@@ -23,18 +23,20 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
 from .connections import ConnectionChecker
 from .errors import GridTooLarge, InvalidInput, NoPathFound, PlannerError
 from .footprint import FootprintChecker
-from .heuristics import CellGrid, GoalRegion, Heuristic, build_heuristic
+from .heuristics import CostToGo, build_heuristic
 from .optimize import PathOptimizer, Piece, junction_cusps, lattice_pieces, sample_chain
 from .request import Request, check_endpoints, check_footprint_endpoints, parse_pose
 from .result import PlanResult, describe_levels, reverse_length
 from .search import Budget, SearchOutcome, Shots, astar
 from .settings import PlannerSettings
+from .space import CellGrid, GoalRegion
 from .steering import ContinuousCurvature, wrap_angle
 from .vehicle import Lattice, MotionModel
 from .world import World
@@ -99,18 +101,28 @@ class Planner:
     motion : MotionModel, optional
         How the car moves; the settings' model (:attr:`PlannerSettings.motion`) by default.  Another
         model (other primitives, say) plans with the settings' budgets, goal and paths alike.
+    heuristics : callable, optional
+        ``heuristics(world, lattice, region, check) -> CostToGo``: builds a level's heuristic
+        (``check`` the budget's, to call in long loops); the motion model's wavefront
+        (:func:`.heuristics.build_heuristic`) by default.
     """
 
-    def __init__(self, settings: PlannerSettings | None = None, motion: MotionModel | None = None) -> None:
+    def __init__(self, settings: PlannerSettings | None = None, motion: MotionModel | None = None,
+                 heuristics: Callable[..., CostToGo] | None = None) -> None:
         self.settings = settings or PlannerSettings()
         #: The motion model every level plans with.
         self.motion = self.settings.motion if motion is None else motion
         if not isinstance(self.motion, MotionModel):
             raise InvalidInput(f"motion must be a MotionModel, got {type(self.motion).__name__}")
+        self._build_heuristic = heuristics or self.wavefront
         # Heuristics per level, for one world and goal: a new start replans without rebuilding them.
         self._cache_world: World | None = None
         self._cache_key = None
-        self._cache: dict[int, Heuristic] = {}
+        self._cache: dict[int, CostToGo] = {}
+
+    def wavefront(self, world: World, lattice: Lattice, region: GoalRegion, check=None) -> CostToGo:
+        """The default heuristic of a level: the motion model's wavefront (or chebyshev, none)."""
+        return build_heuristic(self.motion.heuristic, world, lattice, region, check)
 
     def lattice(self, level: int, heading_offset: float = 0.0, sample_spacing: float | None = None) -> Lattice:
         """The motion lattice of a level, with this planner's motion model."""
@@ -208,7 +220,7 @@ class Planner:
                 "allows (about 50 bytes a state)")
         heuristic, heuristic_time = self._cache.get(level), 0.0
         if heuristic is None:
-            heuristic = build_heuristic(self.motion.heuristic, world, lattice, region, budget.check)
+            heuristic = self._build_heuristic(world, lattice, region, budget.check)
             self._cache[level] = heuristic
             heuristic_time = heuristic.build_time
             if stats is not None:

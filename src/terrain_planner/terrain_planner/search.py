@@ -59,7 +59,8 @@ import numpy as np
 from .cancel import cancel_reason
 from .connections import ConnectionChecker
 from .errors import InvalidInput, NoPathFound, PlanningCanceled, PlanningTimeout
-from .heuristics import GoalRegion, Heuristic
+from .heuristics import CostToGo
+from .space import CellGrid, GoalRegion
 from .steering import SteeringPath
 from .vehicle import Lattice, MotionModel
 from .world import World
@@ -251,7 +252,7 @@ class SearchOutcome:
     primitives: np.ndarray | None = field(default=None, repr=False)
 
 
-def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic,
+def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: CostToGo,
           start: tuple[float, float, float], budget: Budget,
           cost_model: str = "integral", shots: Shots | None = None,
           footprint: FootprintChecker | None = None, sweeps=None) -> SearchOutcome:
@@ -264,8 +265,9 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
         Its ``heading_offset`` must equal the start heading; its motion model gives the
         primitives, their cost factors and the cost of a change of direction (a cusp).
     goal : GoalRegion
-    heuristic : Heuristic
-        Built for this level (same dx).
+    heuristic : CostToGo
+        Built for this level: a grid of the level's cells (:meth:`.heuristics.CostToGo.as_grid`)
+        is indexed directly, anything else asked once per cell and heading layer.
     start : tuple of float
         (x [m], y [m], theta [rad]), assumed collision-free.
     budget : Budget
@@ -292,7 +294,7 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     if shots is not None and cost_model != "integral":
         raise InvalidInput("the analytic expansion ranks shots by their terrain cost: it needs cost_model integral")
     started = time.perf_counter()
-    grid = heuristic.grid
+    grid = CellGrid.for_world(world, lattice)
     flat_cell = grid.flat_cell_function()
     K = lattice.n_headings
     step = lattice.step
@@ -325,9 +327,7 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
     next_key = [[mk * D + slots[a] for a, mk in enumerate(row)] for row in next_m]
     # Heuristic layer of every lattice heading (the heuristic grid is absolute).
     layer_of = grid.heading_layer(lattice.heading(np.arange(K))).tolist()
-    h_values = heuristic.values
-    h_flat = np.where(np.isfinite(h_values), np.rint(h_values * COST_SCALE), _INF).astype(np.int64).ravel()
-    h_of = memoryview(h_flat)
+    h_of = _heuristic_table(heuristic, grid)
     budget.check()  # the tables above scale with the grid; the maps below may be built now
     terrain = world.terrain
     literal = cost_model == "paper_eq5"
@@ -501,6 +501,36 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: Heuristic
         f"no path at resolution {lattice.level} after exploring {explored} states "
         f"(every reachable cell was searched)",
         explored_states=budget.expansions, generated_states=budget.generated)
+
+
+def _heuristic_table(heuristic: CostToGo, grid: CellGrid):
+    """The heuristic in integer cost units, indexed by cell * n_headings + heading layer: a
+    memoryview of a grid heuristic's values (what the inner loop indexes fastest), else a lookup
+    that asks the heuristic."""
+    table = heuristic.as_grid()
+    if table is not None and table[0] == grid:
+        values = table[1]
+        return memoryview(np.where(np.isfinite(values), np.rint(values * COST_SCALE), _INF).astype(np.int64).ravel())
+    return _AskedByCell(heuristic, grid)
+
+
+class _AskedByCell:
+    """A heuristic that is not a grid of the level's cells, read as the search reads one: asked
+    once per (cell, heading layer), at the cell's centre and the layer's heading, then kept."""
+
+    def __init__(self, heuristic: CostToGo, grid: CellGrid) -> None:
+        self._value, self._grid, self._known = heuristic.value, grid, {}
+
+    def __getitem__(self, index: int) -> int:
+        known = self._known.get(index)
+        if known is None:
+            grid = self._grid
+            cell, layer = divmod(index, grid.n_headings)
+            row, col = divmod(cell, grid.nx)
+            h = self._value(grid.origin[0] + (col + 0.5) * grid.dx, grid.origin[1] + (row + 0.5) * grid.dx,
+                            layer * 2 * math.pi / grid.n_headings)
+            known = self._known[index] = int(round(h * COST_SCALE)) if h < math.inf else _INF
+        return known
 
 
 def _junction_flags(directions: np.ndarray, shot) -> np.ndarray:
