@@ -173,6 +173,19 @@ def rss_kb(pid: int | str = "self") -> int:
     raise RuntimeError(f"no VmRSS in /proc/{pid}/status")
 
 
+def node_idle_rss(pid: int, spin_until) -> tuple[float, list[int]]:
+    """(median, samples) of a node's RSS [kB] once it has been idle for IDLE_SETTLE s, IDLE_SAMPLES
+    samples IDLE_GAP s apart; ``spin_until(pred, timeout)`` keeps the caller's executor spinning
+    meanwhile, so a late status still lands."""
+    spin_until(lambda: False, IDLE_SETTLE)
+    samples = []
+    for i in range(IDLE_SAMPLES):
+        if i:
+            spin_until(lambda: False, IDLE_GAP)
+        samples.append(rss_kb(pid))
+    return float(np.median(samples)), samples
+
+
 def _rect(x0, y0, x1, y1) -> Polygon:
     return Polygon([(x0, y0), (x1, y0), (x1, y1), (x0, y1)])
 
@@ -465,15 +478,7 @@ def run_spam(seconds: float, rate: float, log, log_dir: Path, node_allocator: st
         return pred()
 
     def idle_rss() -> tuple[float, list[int]]:
-        """(median, samples) of the node's RSS [kB] once it has been idle for IDLE_SETTLE s; the
-        executor keeps spinning meanwhile, so a late status still lands in ``statuses``."""
-        spin_until(lambda: False, IDLE_SETTLE)
-        samples = []
-        for i in range(IDLE_SAMPLES):
-            if i:
-                spin_until(lambda: False, IDLE_GAP)
-            samples.append(rss_kb(proc.pid))
-        return float(np.median(samples)), samples
+        return node_idle_rss(proc.pid, spin_until)
 
     checks: dict[str, bool] = {}
     out: dict = {"map": f"{geometry.width} x {geometry.height} cells of {geometry.resolution} m "
@@ -670,14 +675,7 @@ def run_action(seconds: float, rate: float, log, log_dir: Path, node_allocator: 
         return pred()
 
     def idle_rss() -> tuple[float, list[int]]:
-        """As the spam part measures it: the median of IDLE_SAMPLES once idle for IDLE_SETTLE s."""
-        spin_until(lambda: False, IDLE_SETTLE)
-        samples = []
-        for i in range(IDLE_SAMPLES):
-            if i:
-                spin_until(lambda: False, IDLE_GAP)
-            samples.append(rss_kb(proc.pid))
-        return float(np.median(samples)), samples
+        return node_idle_rss(proc.pid, spin_until)
 
     def goal_msg(pair):
         (sx, sy, syaw), (gx, gy) = pair
@@ -1621,13 +1619,7 @@ def run_hostile(seconds: float, count: int, seed: int, log, log_dir: Path, node_
         # A path straight through the mud would cost 20 more than its length; round it, a little more.
         checks["the warm-up path goes round the mud (the terrain grid is in use)"] = \
             ref_cost[0] < warm["statuses"][0].path_length + 1.0
-        spin_until(lambda: False, IDLE_SETTLE)
-        idle = []
-        for i in range(IDLE_SAMPLES):
-            if i:
-                spin_until(lambda: False, IDLE_GAP)
-            idle.append(rss_kb(proc.pid))
-        out["rss_idle_kb"], out["rss_idle_samples_kb"] = float(np.median(idle)), idle
+        out["rss_idle_kb"], out["rss_idle_samples_kb"] = node_idle_rss(proc.pid, spin_until)
         guard["limit_kb"] = out["rss_idle_kb"] + HOSTILE_RSS_GUARD
         rss_peak.update(kb=0, step="")
         log(f"  hostile: {len(cases)} cases, then up to {count} mutations (seed {seed}) or {seconds:.0f} s")

@@ -381,31 +381,10 @@ def validate_path(path, start, goal, goal_half_width: float, min_radius: float, 
         points), enclosing a non-zero area.  Its convex hull is what is
         checked.  When given, the path must have headings, and the bounds,
         obstacle, occupancy and cost-grid checks test, for every pair of
-        consecutive points i, i + 1, the region swept between them instead of
-        the segment: the convex hull H of the footprint placed at both poses,
-        grown by
-
-            eps = ds^2 / 8 x (k + sigma R + k^2 R),
-
-        with k = 1 / ``min_radius``, sigma = ``max_curvature_rate`` (0 if not
-        given), R the footprint's circumradius (largest vertex distance from
-        the origin) and ds the arc length between the points, bounded by that
-        of an arc of radius ``min_radius`` through them (a hair more than the
-        chord).  Why this covers the body: a body point b (|b| <= R) moves as
-        q(s) = p(s) + Rot(theta(s)) b with |p'| = 1, theta' = kappa, |kappa|
-        <= k, |kappa'| <= sigma, so q'' = kappa n + kappa' J Rot b -
-        kappa^2 Rot b and |q''| <= k + sigma R + k^2 R.  A curve whose second
-        derivative is at most M stays within M ds^2 / 8 of its chord, so each
-        vertex stays within eps of the segment between its two placements,
-        which lies in H; and the body at any pose in between is the convex
-        hull of its vertices there, hence inside H grown by eps.  (This holds
-        for motion that obeys the curvature limits, i.e. a path that passes
-        the motion checks.)  Touching counts, all sets being closed: against
-        polygons the test is shapely's exact distance(H, polygon) <= eps;
-        against grids, every cell whose closed box is within eps of H (with
-        ``allow_unknown`` False, reaching the grid's edge touches the unknown
-        outside); against the bounds, H's vertices moved out by eps (the grown
-        hull's bounding box) must lie inside them.
+        consecutive points, the region swept between them instead of the
+        segment: the convex hull of the footprint at both poses, grown by
+        eps = ds^2 / 8 x (k + sigma R + k^2 R) (:func:`_footprint_collisions`
+        says why that covers the body).
     allow_reverse : bool
         Whether the car may drive backwards (a Reeds-Shepp car).  When True, a
         step against the way the car faces (:func:`path_directions`) is a
@@ -434,20 +413,43 @@ def validate_path(path, start, goal, goal_half_width: float, min_radius: float, 
         path = np.asarray(path, dtype=float)
     except (TypeError, ValueError) as exc:
         return [Violation("malformed", 0, f"the path is not an array of numbers ({exc})")]
+    malformed = _malformed(path, body)
+    if malformed:
+        return malformed
+    gaps = np.hypot(*np.diff(path[:, :2], axis=0).T)
+    out = _endpoint_violations(path, start, goal, goal_half_width, goal_heading, goal_heading_tolerance)
+    out += [Violation("gap", int(i), f"{gaps[i]:.3f} m between points {i} and {i + 1} (max {max_gap} m)")
+            for i in np.flatnonzero(gaps > max_gap)]
+    at_cusp = np.zeros(max(0, len(path) - 2), dtype=bool)   # curvature estimate j (points j..j+2) spans a cusp
+    if path.shape[1] == 3:
+        out += _motion_violations(path, gaps, min_radius, radius_tolerance, allow_reverse, at_cusp)
+    radius, signed = _circumradii(path[:, :2], gaps)
+    out += _curvature_violations(radius, gaps, min_radius, radius_tolerance, at_cusp)
+    if max_curvature_rate is not None and len(path) >= 4:
+        out += _curvature_rate_violations(signed, gaps, min_radius, max_curvature_rate, curvature_tolerance, at_cusp)
+    if body is not None:
+        return out + _footprint_collisions(path, gaps, body, min_radius, max_curvature_rate, world,
+                                           occupied_threshold, allow_unknown)
+    return out + _segment_collisions(path[:, :2], world, occupied_threshold, allow_unknown)
+
+
+def _malformed(path: np.ndarray, body) -> list[Violation]:
+    """Why a path cannot be checked at all (shape, NaN, no headings for a footprint), or []."""
     if path.ndim != 2 or path.shape[0] < 2 or path.shape[1] not in (2, 3):
         return [Violation("malformed", 0, f"a path needs at least two (x, y[, theta]) points, got shape {path.shape}")]
     finite = np.isfinite(path).all(axis=1)
     if not finite.all():
-        bad = np.flatnonzero(~finite)
-        return [Violation("malformed", int(i), f"point {i} contains NaN or infinite values") for i in bad]
+        return [Violation("malformed", int(i), f"point {i} contains NaN or infinite values")
+                for i in np.flatnonzero(~finite)]
     if body is not None and path.shape[1] != 3:
         return [Violation("malformed", 0, f"a footprint needs the path's headings: give (M, 3) points "
                           f"(x, y, theta), got shape {path.shape}")]
-    out: list[Violation] = []
-    xy = path[:, :2]
-    has_heading = path.shape[1] == 3
+    return []
 
-    # Endpoints.
+
+def _endpoint_violations(path, start, goal, goal_half_width, goal_heading, goal_heading_tolerance) -> list:
+    """The path starts at the start (and its heading) and ends in the goal square (and heading)."""
+    out, xy, has_heading = [], path[:, :2], path.shape[1] == 3
     if math.hypot(xy[0, 0] - start[0], xy[0, 1] - start[1]) > 1e-6:
         out.append(Violation("start", 0, f"path starts at {xy[0].round(4)}, not at the start {tuple(start[:2])}"))
     if has_heading and len(start) > 2 and abs(_wrap(path[0, 2] - start[2])) > 1e-6:
@@ -461,79 +463,87 @@ def validate_path(path, start, goal, goal_half_width: float, min_radius: float, 
         if err > goal_heading_tolerance + 1e-9:
             out.append(Violation("goal", len(xy) - 1, f"final heading off by {err:.3f} rad "
                                  f"(tolerance {goal_heading_tolerance:.3f} rad)"))
+    return out
 
-    # Continuity.
+
+def _motion_violations(path, gaps, min_radius, radius_tolerance, allow_reverse, at_cusp) -> list:
+    """Forward only (or either way with ``allow_reverse``, marking the cusps in ``at_cusp``), headings
+    along the path.  On an arc of radius R >= min_radius the chord from one point to the next points
+    half-way between their headings, at asin(c / 2R) from each (backwards for a reverse step)."""
+    out = []
+    step = np.diff(path[:, :2], axis=0)
+    moving = gaps > _STILL
+    chord = np.arctan2(step[:, 1], step[:, 0])
+    if allow_reverse:
+        directions = _directions(path)
+        chord = np.where(directions < 0, chord + math.pi, chord)
+        for p, q in _cusps(directions):
+            at_cusp[p:q] = True
+    before = np.abs(_wrap(chord - path[:-1, 2]))
+    after = np.abs(_wrap(path[1:, 2] - chord))
+    allowed = np.arcsin(np.minimum(1.0, gaps / (2 * min_radius))) * (1 + radius_tolerance) + 1e-6
+    if allow_reverse:
+        wrong = moving & ((before > allowed) | (after > allowed))
+    else:
+        for i in np.flatnonzero(moving & (before > math.pi / 2)):
+            out.append(Violation("reverse", int(i), f"step {i} goes {before[i]:.3f} rad away from the way "
+                                 "the car faces: the car drives forward only"))
+        wrong = moving & (before <= math.pi / 2) & ((before > allowed) | (after > allowed))
+    for i in np.flatnonzero(wrong):
+        way = "reverse step's direction (chord + pi)" if allow_reverse and directions[i] < 0 else "step's direction"
+        out.append(Violation("heading", int(i), f"headings at points {i}, {i + 1} differ from the {way} "
+                             f"by {before[i]:.3f}, {after[i]:.3f} rad; an arc of radius "
+                             f"{min_radius:.3f} m allows {allowed[i]:.3f} rad"))
+    # A heading flip while standing still is a turn on the spot.
+    for i in np.flatnonzero(~moving & (np.abs(_wrap(path[1:, 2] - path[:-1, 2])) > 1e-6)):
+        out.append(Violation("heading", int(i), f"heading changes between points {i} and {i + 1} "
+                             "without moving"))
+    return out
+
+
+def _circumradii(xy, gaps) -> tuple[np.ndarray, np.ndarray]:
+    """Circumradius R = abc / (4 area) of every three consecutive points [m] (0 where they double back
+    on one line, inf where straight), and the signed curvature 1 / R [1/m] (left > 0)."""
     step = np.diff(xy, axis=0)
-    gaps = np.hypot(step[:, 0], step[:, 1])
-    for i in np.flatnonzero(gaps > max_gap):
-        out.append(Violation("gap", int(i), f"{gaps[i]:.3f} m between points {i} and {i + 1} (max {max_gap} m)"))
-
-    # Motion: forward only (or either way with allow_reverse), headings along the path.  On an arc of
-    # radius R >= min_radius the chord from one point to the next points half-way between their
-    # headings, at asin(c / 2R) from each (backwards for a reverse step).
-    at_cusp = np.zeros(max(0, len(xy) - 2), dtype=bool)   # curvature estimate j (points j..j+2) spans a cusp
-    if has_heading:
-        moving = gaps > _STILL
-        chord = np.arctan2(step[:, 1], step[:, 0])
-        if allow_reverse:
-            directions = _directions(path)
-            chord = np.where(directions < 0, chord + math.pi, chord)
-            for p, q in _cusps(directions):
-                at_cusp[p:q] = True
-        before = np.abs(_wrap(chord - path[:-1, 2]))
-        after = np.abs(_wrap(path[1:, 2] - chord))
-        allowed = np.arcsin(np.minimum(1.0, gaps / (2 * min_radius))) * (1 + radius_tolerance) + 1e-6
-        if allow_reverse:
-            wrong = moving & ((before > allowed) | (after > allowed))
-        else:
-            for i in np.flatnonzero(moving & (before > math.pi / 2)):
-                out.append(Violation("reverse", int(i), f"step {i} goes {before[i]:.3f} rad away from the way "
-                                     "the car faces: the car drives forward only"))
-            wrong = moving & (before <= math.pi / 2) & ((before > allowed) | (after > allowed))
-        for i in np.flatnonzero(wrong):
-            way = "reverse step's direction (chord + pi)" if allow_reverse and directions[i] < 0 else "step's direction"
-            out.append(Violation("heading", int(i), f"headings at points {i}, {i + 1} differ from the {way} "
-                                 f"by {before[i]:.3f}, {after[i]:.3f} rad; an arc of radius "
-                                 f"{min_radius:.3f} m allows {allowed[i]:.3f} rad"))
-        # A heading flip while standing still is a turn on the spot.
-        for i in np.flatnonzero(~moving & (np.abs(_wrap(path[1:, 2] - path[:-1, 2])) > 1e-6)):
-            out.append(Violation("heading", int(i), f"heading changes between points {i} and {i + 1} "
-                                 "without moving"))
-
-    # Curvature: circumradius of every three consecutive points, R = abc / (4 area).
     a, b = gaps[:-1], gaps[1:]
     c = np.hypot(xy[2:, 0] - xy[:-2, 0], xy[2:, 1] - xy[:-2, 1])
-    cross = np.abs(step[:-1, 0] * step[1:, 1] - step[:-1, 1] * step[1:, 0])
+    turn = step[:-1, 0] * step[1:, 1] - step[:-1, 1] * step[1:, 0]
+    cross = np.abs(turn)
     with np.errstate(divide="ignore", invalid="ignore"):
         radius = np.where(cross > 1e-12, a * b * c / (2 * cross), np.inf)
     # Three points doubling back on one line have zero area but turn by pi.
     back = (cross <= 1e-12) & ((step[:-1] * step[1:]).sum(axis=1) < 0)
     radius[back] = 0.0
-    tight = (radius < min_radius * (1 - radius_tolerance)) & (np.minimum(a, b) > 1e-9) & ~at_cusp
-    for i in np.flatnonzero(tight):
-        out.append(Violation("curvature", int(i + 1),
-                             f"turning radius {radius[i]:.3f} m at point {i + 1} < minimum {min_radius:.3f} m"))
+    with np.errstate(divide="ignore", invalid="ignore"):   # radius 0 (doubling back) is masked
+        signed = np.where(radius > 0, np.sign(turn) / radius, 0.0)
+    return radius, signed
 
-    if max_curvature_rate is not None and len(xy) >= 4:
-        with np.errstate(divide="ignore", invalid="ignore"):   # radius 0 (doubling back) is masked
-            signed = np.where(radius > 0, np.sign(step[:-1, 0] * step[1:, 1] - step[:-1, 1] * step[1:, 0]) / radius,
-                              0.0)
-        ds = gaps[1:-1]  # estimate k sits on point k + 1; consecutive ones are one segment apart
-        allowed = (1 + curvature_tolerance) * max_curvature_rate * ds + curvature_tolerance / min_radius
-        change = np.abs(np.diff(signed))
-        skip = at_cusp[:-1] | at_cusp[1:]
-        for i in np.flatnonzero((change > allowed) & ~skip):
-            out.append(Violation("curvature_rate", int(i + 1),
-                                 f"curvature changes by {change[i]:.3f} 1/m between points {i + 1} and {i + 2}, "
-                                 f"{ds[i]:.3f} m apart: more than sigma_max {max_curvature_rate:.3f} 1/m^2 allows "
-                                 f"({allowed[i]:.3f} 1/m with the tolerance)"))
 
-    if body is not None:
-        out.extend(_footprint_collisions(path, gaps, body, min_radius, max_curvature_rate, world,
-                                         occupied_threshold, allow_unknown))
-        return out
+def _curvature_violations(radius, gaps, min_radius, radius_tolerance, at_cusp) -> list:
+    """No turn tighter than ``min_radius`` (but where the path doubles back at a cusp)."""
+    tight = (radius < min_radius * (1 - radius_tolerance)) & (np.minimum(gaps[:-1], gaps[1:]) > 1e-9) & ~at_cusp
+    return [Violation("curvature", int(i + 1),
+                      f"turning radius {radius[i]:.3f} m at point {i + 1} < minimum {min_radius:.3f} m")
+            for i in np.flatnonzero(tight)]
 
-    # Collisions, segment by segment.  Bounds are a box, so a segment is inside iff both ends are.
+
+def _curvature_rate_violations(signed, gaps, min_radius, max_curvature_rate, curvature_tolerance, at_cusp) -> list:
+    """The curvature changes no faster per metre than sigma_max allows, with the tolerance."""
+    ds = gaps[1:-1]  # estimate k sits on point k + 1; consecutive ones are one segment apart
+    allowed = (1 + curvature_tolerance) * max_curvature_rate * ds + curvature_tolerance / min_radius
+    change = np.abs(np.diff(signed))
+    skip = at_cusp[:-1] | at_cusp[1:]
+    return [Violation("curvature_rate", int(i + 1),
+                      f"curvature changes by {change[i]:.3f} 1/m between points {i + 1} and {i + 2}, "
+                      f"{ds[i]:.3f} m apart: more than sigma_max {max_curvature_rate:.3f} 1/m^2 allows "
+                      f"({allowed[i]:.3f} 1/m with the tolerance)")
+            for i in np.flatnonzero((change > allowed) & ~skip)]
+
+
+def _segment_collisions(xy, world, occupied_threshold: int, allow_unknown: bool) -> list[Violation]:
+    """Bounds, obstacle, occupancy and cost-grid violations of a point robot, segment by segment.  Bounds
+    are a box, so a segment is inside iff both ends are."""
+    out = []
     xmin, ymin, xmax, ymax = world.bounds
     outside = (xy[:, 0] < xmin) | (xy[:, 0] > xmax) | (xy[:, 1] < ymin) | (xy[:, 1] > ymax)
     for i in np.flatnonzero(outside[:-1] | outside[1:]):
@@ -566,7 +576,33 @@ def validate_path(path, start, goal, goal_half_width: float, min_radius: float, 
 def _footprint_collisions(path: np.ndarray, gaps: np.ndarray, body, min_radius: float,
                           max_curvature_rate: float | None, world, occupied_threshold: int,
                           allow_unknown: bool) -> list[Violation]:
-    """Bounds, obstacle, occupancy and cost-grid violations of the footprint swept between consecutive poses."""
+    """Bounds, obstacle, occupancy and cost-grid violations of the footprint swept between consecutive poses.
+
+    For every pair of consecutive points i, i + 1 the region swept between them
+    is tested instead of the segment: the convex hull H of the footprint placed
+    at both poses, grown by
+
+        eps = ds^2 / 8 x (k + sigma R + k^2 R),
+
+    with k = 1 / ``min_radius``, sigma = ``max_curvature_rate`` (0 if not
+    given), R the footprint's circumradius (largest vertex distance from the
+    origin) and ds the arc length between the points, bounded by that of an
+    arc of radius ``min_radius`` through them (a hair more than the chord).
+    Why this covers the body: a body point b (|b| <= R) moves as q(s) = p(s) +
+    Rot(theta(s)) b with |p'| = 1, theta' = kappa, |kappa| <= k, |kappa'| <=
+    sigma, so q'' = kappa n + kappa' J Rot b - kappa^2 Rot b and |q''| <= k +
+    sigma R + k^2 R.  A curve whose second derivative is at most M stays within
+    M ds^2 / 8 of its chord, so each vertex stays within eps of the segment
+    between its two placements, which lies in H; and the body at any pose in
+    between is the convex hull of its vertices there, hence inside H grown by
+    eps.  (This holds for motion that obeys the curvature limits, i.e. a path
+    that passes the motion checks.)  Touching counts, all sets being closed:
+    against polygons the test is shapely's exact distance(H, polygon) <= eps;
+    against grids, every cell whose closed box is within eps of H (with
+    ``allow_unknown`` False, reaching the grid's edge touches the unknown
+    outside); against the bounds, H's vertices moved out by eps (the grown
+    hull's bounding box) must lie inside them.
+    """
     vertices, circumradius = body
     k = 1.0 / min_radius
     sigma = float(max_curvature_rate) if max_curvature_rate is not None else 0.0
