@@ -26,9 +26,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import shapely
 
-from .grids import cell_indices
+from .collision import Collision, EdgeCost
 from .steering import SteeringPath
 from .vehicle import MotionModel
 from .world import World
@@ -88,23 +87,17 @@ class ConnectionChecker:
         # Read in every cost: plain floats, looked up once.
         self._reverse_factor = 1.0 if motion is None else motion.reverse_penalty
         self._cusp = 0.0 if motion is None else motion.change_direction_penalty
-        margin = 0.0 if footprint is None else footprint.margin
-        self.clear = world.clear_map(self.reach, margin=margin)
+        #: The collision rule and the edge cost, the search's own (:mod:`.collision`).
+        self.collision = Collision(world, footprint)
+        self.clear = self.collision.clear_map(self.reach)
         # Clear within one piece: optimised paths run close to obstacles, where the reach-wide map
         # is marked but this one, with cells of one piece (at most ~0.1 m), still spares most pieces
         # the exact test.
-        self.piece_clear = world.clear_map(self.spacing, cells_per_reach=1, margin=margin)
+        self.piece_clear = self.collision.clear_map(self.spacing, cells_per_reach=1)
         if check is not None:  # each map may take milliseconds on a new world
             check()
-        # A pose whose reference point is in an obstacle collides, when the outline holds that point.
-        self._points_refuse = footprint is None or bool(
-            shapely.Polygon(footprint.footprint.hull).covers(shapely.Point(0.0, 0.0)))
-        terrain = world.terrain
-        self._uniform = terrain.is_uniform
-        self._default = terrain.default_cost
         # Where one cost holds all around a cell (the search's flat-cost map), no point test is needed.
-        self._flat = None if terrain.is_uniform else terrain.flat_map(world.bounds, self.reach, check)
-        self._flat_costs = None if self._flat is None else np.frombuffer(self._flat.costs, dtype=np.float64)
+        self.edge_cost = EdgeCost(world, self.reach, check)
         #: Connections asked about, and how many were free [count].
         self.checked = 0
         self.free = 0
@@ -123,7 +116,7 @@ class ConnectionChecker:
         False does not mean free (:meth:`cost` decides); it saves sampling a long connection
         finely when a coarse look suffices to refuse it.
         """
-        if connection.length < 4 * self.reach or not self._points_refuse:
+        if connection.length < 4 * self.reach or not self.collision.points_refuse:
             return False
         xmin, ymin, xmax, ymax = self.world.bounds
         index, flags = self.clear.index, self.clear.flags
@@ -167,20 +160,13 @@ class ConnectionChecker:
         stride = max(1, int(self.reach / self.spacing))
         coarse = xy[::stride]
         clear = self.clear.clear_at(coarse[:, 0], coarse[:, 1])
-        if self._points_refuse and not clear.all() and \
+        if self.collision.points_refuse and not clear.all() and \
                 world.blocked_points(coarse[~clear, 0], coarse[~clear, 1]).any():
             return math.inf
         clear = self.piece_clear.clear_at(xy[:, 0], xy[:, 1])
         near = ~(clear[:-1] | clear[1:])  # a piece with either end in a clear cell is free
-        if near.any():
-            if self.footprint is not None:
-                pieces = np.stack([poses[:-1][near], poses[1:][near]], axis=1)  # (m, 2, 3)
-                if self.footprint.blocked_paths(pieces).any():
-                    return math.inf
-            else:
-                pieces = np.stack([xy[:-1][near], xy[1:][near]], axis=1)  # (m, 2, 2)
-                if world.blocked_polylines(pieces).any():
-                    return math.inf
+        if near.any() and self.collision.blocked_pieces(poses[:-1][near], poses[1:][near]).any():
+            return math.inf
         lengths = piece_lengths(poses)
         if length is not None and lengths.sum() > 0:
             lengths *= length / lengths.sum()
@@ -189,21 +175,7 @@ class ConnectionChecker:
             directions = np.asarray(directions)
             lengths = np.where(directions < 0, lengths * self._reverse_factor, lengths)
             extra = self._cusp * int(np.count_nonzero(directions[1:] != directions[:-1]))
-        if self._uniform:
-            total = float(lengths.sum()) * self._default
-        else:
-            mid = 0.5 * (xy[:-1] + xy[1:])
-            flat = self._flat
-            col = cell_indices(mid[:, 0], flat.origin[0], flat.cell)
-            row = cell_indices(mid[:, 1], flat.origin[1], flat.cell)
-            inside = (col >= 0) & (col < flat.nx) & (row >= 0) & (row < flat.ny)
-            t = np.full(len(mid), np.nan)
-            t[inside] = self._flat_costs[row[inside] * flat.nx + col[inside]]
-            varies = np.isnan(t)
-            if varies.any():
-                t[varies] = world.terrain.cost_at(mid[varies, 0], mid[varies, 1])
-            total = float((t * lengths).sum())
-        total += extra
+        total = self.edge_cost.of_pieces(xy, lengths) + extra
         if total < math.inf:
             self.free += 1
         return total

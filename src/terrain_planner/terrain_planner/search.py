@@ -57,6 +57,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .cancel import cancel_reason
+from .collision import Collision, EdgeCost
 from .connections import ConnectionChecker
 from .errors import InvalidInput, NoPathFound, PlanningCanceled, PlanningTimeout
 from .heuristics import CostToGo
@@ -300,7 +301,6 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: CostToGo,
     step = lattice.step
     # Arc length of each primitive, and the longest: what a state's clear maps must cover.
     lengths = lattice.lengths
-    lengths_array = np.array(lengths)
     reach = lattice.reach
     motions = lattice.motions
     A = len(motions)
@@ -315,9 +315,8 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: CostToGo,
     slot_of = slots + [0]
     dir_of = (directions if D == 2 else [0] * A) + [0]
     cusp_int = math.ceil(lattice.motion.change_direction_penalty * COST_SCALE)
-    rel = lattice.primitives[:, :, :, :2]  # (K, A, n + 1, 2)
-    if footprint is not None and sweeps is None:
-        sweeps = footprint.primitive_sweeps(lattice.primitives)
+    collision = Collision(world, footprint)
+    free_primitives = collision.primitives(lattice, sweeps)
     # The loop below runs per expanded state: it reads plain Python lists, typed arrays and
     # memoryviews, which index an order of magnitude faster than numpy scalars.
     ends = lattice.primitives[:, :, -1, :2].tolist()  # [heading][primitive] -> [dx, dy]
@@ -342,8 +341,10 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: CostToGo,
     default_edges = edge_costs(terrain.default_cost)
     # States with no obstacle, or one terrain cost, within one action's reach (and the footprint's
     # beyond it) skip the exact tests.
-    clear = world.clear_map(reach, margin=0.0 if footprint is None else footprint.margin)
-    flat = None if terrain.is_uniform else terrain.flat_map(world.bounds, reach, budget.check)
+    clear = collision.clear_map(reach)
+    edge_cost = EdgeCost(world, reach, budget.check)
+    primitive_costs = edge_cost.primitives(lattice)
+    flat = edge_cost.flat
     clear_flags = clear.flags
     flat_costs = None if flat is None else flat.costs
     if flat is not None and (flat.origin, flat.cell, flat.nx, flat.ny) != (clear.origin, clear.cell, clear.nx, clear.ny):
@@ -429,17 +430,11 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: CostToGo,
                             return _outcome(sid, table, lattice, explored, time.perf_counter() - started,
                                             path, total)
                         candidate = (total, sid, path)
-        pts = None
         cell_i = clear.index(x, y)  # the same cell in the clearance and the flat-cost map
         if cell_i >= 0 and clear_flags[cell_i]:
             free = all_free
         else:
-            if sweeps is not None:
-                free = footprint.blocked_primitives(sweeps, m, x, y)
-                free = [not b for b in free]
-            else:
-                pts = rel[m] + (x, y)  # (A, n + 1, 2)
-                free = (~world.blocked_polylines(pts)).tolist()
+            free = free_primitives(m, x, y)
             if not any(free):
                 continue
         t_flat = default_cost if flat is None else flat_costs[cell_i] if cell_i >= 0 else math.nan
@@ -448,12 +443,8 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: CostToGo,
         elif t_flat == t_flat:  # not NaN: one cost all around
             edges = edge_costs(t_flat)
         else:
-            if pts is None:
-                pts = rel[m] + (x, y)
-            mid = 0.5 * (pts[:, 1:] + pts[:, :-1])
-            edge = lengths_array * terrain.cost_near(mid[..., 0], mid[..., 1], x, y, reach).mean(axis=1)
             edges = [math.ceil(v * f * COST_SCALE) if math.isfinite(v) else None
-                     for v, f in zip(edge.tolist(), factors)]
+                     for v, f in zip(primitive_costs(m, x, y), factors)]
         g_here = costs[sid]
         rank_here = -neg_rank
         ends_m, next_here, key_here = ends[m], next_m[m], next_key[m]
