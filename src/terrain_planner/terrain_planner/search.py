@@ -290,6 +290,10 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: CostToGo,
     PlanningTimeout, PlanningCanceled
         From the budget.
     """
+    # A hot loop, hence one long function (about 240 lines, over the 120 of the rest of the core):
+    # the loop below runs once per explored state and reads every table as a local variable of
+    # this frame, which Python looks up several times faster than attributes or a helper's
+    # arguments; the tables are built right above it for the same reason.
     if cost_model not in COST_MODELS:
         raise InvalidInput(f"unknown cost_model {cost_model!r}; choose one of {', '.join(COST_MODELS)}")
     if shots is not None and cost_model != "integral":
