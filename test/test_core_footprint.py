@@ -234,7 +234,7 @@ def test_index_is_built_once_per_world():
     world = World((0, 0, 5, 5), [box(1, 1, 2, 2)])
     a = FootprintChecker(world, TXT1, KAPPA, DS)
     b = FootprintChecker(world, Footprint.circle(0.2), KAPPA, 0.02)
-    assert world.derived[INDEX_KEY] is a._index is b._index
+    assert world.derived[INDEX_KEY] is a.index is b.index
 
 
 def test_outside_of_a_raster_is_blocked_when_unknown_is():
@@ -249,7 +249,7 @@ def test_outside_of_a_raster_is_blocked_when_unknown_is():
 def test_world_without_obstacles_checks_the_bounds_only():
     world = World((0, 0, 5, 5))
     checker = FootprintChecker(world, TXT1, KAPPA, DS)
-    assert checker._index.tree is None
+    assert checker.index.tree is None
     assert checker.blocked_poses([[1, 1, 0], [4.7, 1, 0], [0.1, 1, 0]]).tolist() == [False, True, False]
     assert checker.blocked_poses([[0.06, 1, 0]]).tolist() == [True]
     lattice = Lattice(VehicleParams(), 2, sample_spacing=DS)

@@ -519,6 +519,11 @@ class FootprintChecker:
         self._tree = self._index.tree
 
     @property
+    def index(self):
+        """The world's obstacle index this checker tests against (:func:`obstacle_index`, one per world)."""
+        return self._index
+
+    @property
     def conservatism(self) -> float:
         """Bound delta [m] on how far from the swept footprint hull a reported obstacle may lie.
 
