@@ -151,14 +151,18 @@ def test_a_mask_of_micrometre_cells_is_refused_and_the_previous_kept(harness):
 # --------------------------------------------------------------------------- finding 4
 
 
-def test_an_inflation_larger_than_the_map_is_refused_and_the_next_plan_works(harness):
+def test_an_inflation_larger_than_the_map_is_refused_and_the_previous_kept(harness):
     from rclpy.parameter import Parameter
-    P = _codes()
     h = harness
-    _ready(h)
-    result = h.planner.set_parameters([Parameter("inflation_radius", value=20.0)])[0]
+    h.start_planner()
+    h.send_map(map_msg(np.zeros((40, 60), dtype=np.int8)))          # 3 x 2 m
+    assert h.spin_until(lambda: h.planner.map_frame() is not None, STUCK)
+    result = h.planner.set_parameters([Parameter("inflation_radius", value=5.0)])[0]
     assert not result.successful and "longest side" in result.reason
-    assert _goal_status(h, GOAL).code == P.SUCCESS
+    assert h.planner.get_parameter("inflation_radius").value == 0.0
+    # And the parameter's range: at most 10 m whatever the map.
+    result = h.planner.set_parameters([Parameter("inflation_radius", value=20.0)])[0]
+    assert not result.successful
 
 
 def test_a_large_inflation_builds_in_bounded_worker_cpu(harness):
@@ -176,6 +180,19 @@ def test_a_large_inflation_builds_in_bounded_worker_cpu(harness):
     status = _goal_status(h, (28.0, 1.0))
     assert status.code == P.SUCCESS, status.message
     assert thread_cpu(h.planner.worker.thread) - cpu < 5.0
+
+
+def test_a_map_smaller_than_the_inflation_is_refused_and_the_previous_kept(harness):
+    """Found in review: the inflation was checked against the map held when the parameter was set only."""
+    P = _codes()
+    h = harness
+    _ready(h, inflation_radius=0.2)
+    small = np.zeros((3, 3), dtype=np.int8)          # 0.15 x 0.15 m
+    status = h.expect_one_status(lambda: h.send_map(map_msg(small)))
+    assert status.code == P.INVALID_INPUT and "longest side" in status.message
+    assert status.message.startswith("map rejected (keeping the previous map)")
+    assert h.planner.inputs().occupancy.data.shape == grid().shape
+    assert _goal_status(h, GOAL).code == P.SUCCESS
 
 
 # --------------------------------------------------------------------------- finding 5
@@ -204,6 +221,38 @@ def test_a_map_origin_of_1e20_is_refused_and_the_previous_kept(harness):
     assert status.code == P.INVALID_INPUT
     assert status.message.startswith("map rejected (keeping the previous map)") and "1e+20" in status.message
     assert len(status.message) < 300
+    assert _goal_status(h, GOAL).code == P.SUCCESS
+
+
+def test_a_mask_kind_that_would_break_the_cost_ratio_is_refused(harness):
+    """Found in review: re-reading the mask another way skipped the ratio check with the layer."""
+    from rclpy.parameter import Parameter
+    P = _codes()
+    h = harness
+    _ready(h, terrain_mask_kind="cost")
+    patch = ((2.0, 2.5), (3.0, 2.5), (3.0, 3.5), (2.0, 3.5))
+    h.send_terrain(terrain_msg([(patch, 5e-5, "cheap")]))           # with the cost mask: ratio 2.2e5
+    assert h.spin_until(lambda: h.planner.inputs().terrain is not None, STUCK)
+    data = np.zeros((20, 20), dtype=np.int8)
+    data[5, 5] = 99                    # cost: 1 + 99 / 10 = 10.9; speed_percent: 100 / 1 = 100, ratio 2e6
+    h.mask_pub.publish(map_msg(data, origin=(6.0, 3.0)))
+    assert h.spin_until(lambda: h.planner.inputs().mask is not None, STUCK)
+    result = h.planner.set_parameters([Parameter("terrain_mask_kind", value="speed_percent")])[0]
+    assert not result.successful and "ratio" in result.reason
+    assert _goal_status(h, GOAL).code == P.SUCCESS
+
+
+def test_a_terrain_layer_too_large_is_refused_by_its_size_before_it_is_read(harness):
+    """Found in review: rclpy deserialised any layer (4 s per million vertices) before the limits."""
+    P = _codes()
+    h = harness
+    _ready(h, max_map_cells=20_000)
+    msg = terrain_msg()
+    msg.info.width, msg.info.height, msg.info.resolution = 2000, 1100, 0.05
+    msg.info.origin.orientation.w = 1.0
+    msg.costs = array.array("f", bytes(4 * 2000 * 1100))          # 8.8 MB of zeros
+    status = h.expect_one_status(lambda: h.send_terrain(msg))
+    assert status.code == P.INVALID_INPUT and "bytes is larger than" in status.message
     assert _goal_status(h, GOAL).code == P.SUCCESS
 
 

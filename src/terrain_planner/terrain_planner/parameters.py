@@ -24,7 +24,7 @@ from .maps import MASK_KINDS
 from .settings import PlannerSettings
 from .search import COST_MODELS
 from .vehicle import MOTION_MODELS, VehicleParams
-from .world import check_map_options
+from .world import MAX_INFLATION_RADIUS, check_map_options
 
 #: Largest map, cost grid or mask accepted by default [cells].
 DEFAULT_MAX_CELLS = 50_000_000
@@ -156,7 +156,7 @@ PARAMETERS: tuple[Param, ...] = (
           "unknown cells (-1) may be driven through (Nav2's allow_unknown)"),
     Param("inflation_radius", "map.inflation_radius", 0.0,
           "grow obstacles by this much [m]: a safety margin with a footprint, or the robot's size for a point "
-          "robot", (0.0, 100.0)),
+          "robot; at most the map's longest side", (0.0, MAX_INFLATION_RADIUS)),
     Param("terrain_mask_kind", "map.terrain_mask_kind", "speed_percent",
           "how terrain_mask values read: Nav2 speed-filter percent (cost = 100 / speed limit) or cost "
           "(1 + v / 10; 100 impassable)", choices=tuple(MASK_KINDS)),

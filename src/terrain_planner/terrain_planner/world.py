@@ -93,8 +93,9 @@ def inflate(blocked: np.ndarray, resolution: float, radius: float, check=None) -
     """
     height, width = blocked.shape
     reach = int(math.ceil(radius / resolution))  # no blocked cell further than this many rows counts
-    # Strips at least four radii tall keep the padding's extra work within 50 %.
-    rows = max(1, 4 * reach, _INFLATION_STRIP_CELLS // max(width, 1))
+    # Strips at least two radii tall keep the padding's extra work within 2x; with the 10 m cap on the
+    # radius (parameters), a strip of a 200 m map at 5 cm is at most 1,600 x 4,000 cells.
+    rows = max(1, 2 * reach, _INFLATION_STRIP_CELLS // max(width, 1))
     out = np.zeros_like(blocked, dtype=bool)
     limit = radius * radius
     for top in range(0, height, rows):
@@ -111,8 +112,13 @@ def inflate(blocked: np.ndarray, resolution: float, radius: float, check=None) -
     return out
 
 
+#: Largest inflation radius [m]: far beyond a car's half-width plus margin, and it bounds the
+#: distance transform's strips (two radii tall) and so the work between two budget checks.
+MAX_INFLATION_RADIUS = 10.0
+
+
 def check_map_options(occupied_threshold, inflation_radius) -> tuple[int, float]:
-    """Checked ``occupied_threshold`` (1..100) and ``inflation_radius`` (finite, >= 0 [m]).
+    """Checked ``occupied_threshold`` (1..100) and ``inflation_radius`` (0..MAX_INFLATION_RADIUS [m]).
 
     Raises
     ------
@@ -126,8 +132,9 @@ def check_map_options(occupied_threshold, inflation_radius) -> tuple[int, float]
                            f"{occupied_threshold!r} and {inflation_radius!r}") from None
     if threshold != occupied_threshold or not 1 <= threshold <= 100:
         raise InvalidInput(f"occupied_threshold must be an integer in 1..100, got {occupied_threshold!r}")
-    if not (math.isfinite(radius) and radius >= 0):
-        raise InvalidInput(f"inflation_radius must be a finite number >= 0 m, got {inflation_radius!r}")
+    if not (math.isfinite(radius) and 0 <= radius <= MAX_INFLATION_RADIUS):
+        raise InvalidInput(f"inflation_radius must be a finite number in 0..{MAX_INFLATION_RADIUS:g} m, got "
+                           f"{truncate(repr(inflation_radius), 40)}")
     return threshold, radius
 
 

@@ -33,6 +33,7 @@ import numpy as np
 import shapely
 from geometry_msgs.msg import Point, Point32, Polygon, Pose, PoseStamped, Quaternion
 from nav_msgs.msg import MapMetaData, OccupancyGrid as OccupancyGridMsg, Path
+from rclpy.serialization import deserialize_message
 from std_msgs.msg import ColorRGBA, Header
 from terrain_planner_msgs.msg import PlannerStatus, TerrainLayer, TerrainRegion as TerrainRegionMsg
 from visualization_msgs.msg import Marker, MarkerArray
@@ -56,9 +57,12 @@ MASK_KINDS = tuple(MASK_KINDS)
 #: sample rasters at 0.9 of their finest cell, so a 1e-5 m mask once cost seconds and gigabytes.
 MIN_RESOLUTION = 1e-3
 #: Most polygons a terrain layer may hold, and most vertices over all of them: reading them is
-#: linear, and these bound it to about a second on the executor.
+#: linear, and these bound it to about two seconds on the executor (deserialising included).
 MAX_TERRAIN_REGIONS = 100_000
-MAX_TERRAIN_VERTICES = 1_000_000
+MAX_TERRAIN_VERTICES = 300_000
+#: Largest serialised terrain layer read [bytes]: checked before rclpy deserialises it, which costs
+#: about 4 s per million vertices on the executor thread (300,000 vertices take about 4 MB).
+MAX_TERRAIN_BYTES = 8_000_000
 
 _UINT32_MAX = 2 ** 32 - 1
 
@@ -314,6 +318,23 @@ def _check_cost(value: float, what: str) -> float:
     if not (math.isfinite(value) and value > 0):
         raise InvalidInput(f"{what}: cost must be finite and > 0, got {value}")
     return value
+
+
+def terrain_from_bytes(data: bytes, max_cells: int = DEFAULT_MAX_CELLS) -> TerrainLayer:
+    """A ``TerrainLayer`` from its serialised bytes (a raw subscription's), refused by size first: at
+    most MAX_TERRAIN_BYTES for its polygons and the rest, plus 4 bytes a cell of a ``max_cells`` cost
+    grid (a float32 array deserialises in a copy; polygons cost about 4 s per million vertices).
+
+    Raises
+    ------
+    InvalidInput
+        A larger message.
+    """
+    limit = MAX_TERRAIN_BYTES + 4 * int(max_cells)
+    if len(data) > limit:
+        raise InvalidInput(f"terrain layer of {len(data)} bytes is larger than the {limit} accepted (polygons of "
+                           f"at most {MAX_TERRAIN_VERTICES} vertices and a cost grid of at most {max_cells} cells)")
+    return deserialize_message(data, TerrainLayer)
 
 
 def make_polygons(point_arrays: list, whats: list) -> list:

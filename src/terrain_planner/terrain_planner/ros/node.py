@@ -275,11 +275,13 @@ class PlannerNode(Node):
         self._status_pub = self.create_publisher(
             PlannerStatus, "planner_status",
             QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE))
-        # The inputs share one callback group: read one at a time, in order of arrival (also under a
-        # multi-threaded executor, which keeps parameters and actions answering meanwhile).
+        # The inputs share one callback group: read one at a time, in order of arrival, under any
+        # executor (run_node spins one thread).
         inputs = MutuallyExclusiveCallbackGroup()
         self.create_subscription(OccupancyGridMsg, "map", self._on_map, _latched(), callback_group=inputs)
-        self.create_subscription(TerrainLayer, "terrain", self._on_terrain, _latched(), callback_group=inputs)
+        # Raw: a layer's size is checked before rclpy spends seconds deserialising it on this thread.
+        self.create_subscription(TerrainLayer, "terrain", self._on_terrain_bytes, _latched(), callback_group=inputs,
+                                 raw=True)
         self.create_subscription(OccupancyGridMsg, "terrain_mask", self._on_mask, _latched(), callback_group=inputs)
         # Poses: reliable and volatile, as RViz's tools publish them.
         self.create_subscription(PoseStamped, "start_pose", lambda m: self._on_start(m, "start_pose"), 10,
@@ -312,9 +314,12 @@ class PlannerNode(Node):
             settings_from_values(values)
             options = map_options_from_values(values)
             with self._cv:
-                occupancy = self._occupancy
+                occupancy, layer, mask = self._occupancy, self._terrain, self._mask
             if occupancy is not None:
                 check_inflation(options.inflation_radius, occupancy.geometry.bounds)
+            if mask is not None and options.terrain_mask_kind != mask[1]:
+                # The mask read another way, with the layer: their costs' ratio is checked now too.
+                conv.terrain_model(layer, conv.mask_cost_grid(mask[0], options.terrain_mask_kind))
         except InvalidInput as exc:
             self.get_logger().warning(f"parameter change rejected: {exc}")
             return SetParametersResult(successful=False, reason=str(exc))
@@ -373,6 +378,9 @@ class PlannerNode(Node):
             with self._cv:
                 max_cells = self._map_options.max_map_cells
             grid = conv.occupancy_from_msg(msg, max_cells, "map")
+            with self._cv:
+                inflation = self._map_options.inflation_radius
+            check_inflation(inflation, grid.geometry.bounds)  # a map smaller than it would fail every plan
             frame = msg.header.frame_id or "map"
             with self._cv:
                 self._occupancy, self._map_frame = grid, frame
@@ -384,6 +392,17 @@ class PlannerNode(Node):
         except Exception as exc:
             kept = "keeping the previous map" if self._occupancy is not None else "no map yet"
             self.reject(exc, "map", prefix=f"map rejected ({kept}): ")
+
+    def _on_terrain_bytes(self, data: bytes) -> None:
+        try:
+            with self._cv:
+                max_cells = self._map_options.max_map_cells
+            msg = conv.terrain_from_bytes(data, max_cells)
+        except Exception as exc:
+            kept = "keeping the previous terrain" if self.inputs().terrain is not None else "no terrain yet"
+            self.reject(exc, "terrain", prefix=f"terrain rejected ({kept}): ")
+            return
+        self._on_terrain(msg)
 
     def _on_terrain(self, msg: TerrainLayer) -> None:
         try:
@@ -640,10 +659,17 @@ class PlannerNode(Node):
         try:
             self._report(request, inputs, done, error, tell)
         finally:
-            if not told and on_done is not None:
-                status = conv.status_from_error(error or RuntimeError("reporting the plan failed"),
-                                                inputs.settings.heuristic, inputs.map_frame or "", self._now())
-                on_done(Outcome(request, status, Path(header=status.header)))
+            if not told:  # reporting itself failed: the request still gets its status and an empty plan
+                failure = error if isinstance(error, PlannerError) else UnexpectedError(
+                    "reporting the plan", error or RuntimeError("reporting the plan failed"))
+                status = conv.status_from_error(failure, inputs.settings.heuristic, inputs.map_frame or "",
+                                                self._now(), failure.planning_time)
+                path = Path(header=status.header)
+                if status.code != PlannerStatus.CANCELED:
+                    self._publish(self._plan_pub, path)
+                self._publish_status(status)
+                if on_done is not None:
+                    on_done(Outcome(request, status, path))
 
     def _report(self, request: PlanRequest, inputs: _Inputs, done, error, on_done) -> None:
         """Publish a request's plan, markers and status, then ``on_done(Outcome)``."""
