@@ -135,7 +135,8 @@ from shapely.geometry import Polygon
 
 from terrain_planner.errors import PlannerError
 from terrain_planner.grids import GridGeometry
-from terrain_planner.planner import Planner, PlannerSettings
+from terrain_planner.planner import Planner
+from terrain_planner.settings import PlannerSettings
 from terrain_planner.terrain import CostGrid, TerrainModel, TerrainRegion
 from terrain_planner.validation import validate_path
 from terrain_planner.world import OccupancyGrid, World

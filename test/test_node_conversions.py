@@ -135,7 +135,8 @@ def test_mask_kinds():
 
 def _result():
     from terrain_planner.grids import GridGeometry
-    from terrain_planner.planner import Planner, PlannerSettings
+    from terrain_planner.planner import Planner
+    from terrain_planner.settings import PlannerSettings
     from terrain_planner.world import OccupancyGrid, World
 
     world = World(None, (), OccupancyGrid(np.zeros((40, 100), np.int8), GridGeometry(100, 40, 0.1)))

@@ -33,7 +33,7 @@ from .footprint import FootprintChecker
 from .heuristics import CostToGo, build_heuristic
 from .optimize import PathOptimizer, Piece, junction_cusps, lattice_pieces, sample_chain
 from .request import Request, check_endpoints, check_footprint_endpoints, parse_pose
-from .result import PlanResult, describe_levels, reverse_length
+from .result import PlanResult
 from .search import Budget, SearchOutcome, Shots, astar
 from .settings import PlannerSettings
 from .space import CellGrid, GoalRegion
@@ -41,10 +41,7 @@ from .steering import ContinuousCurvature, wrap_angle
 from .vehicle import Lattice, MotionModel
 from .world import World
 
-#: PlannerSettings, PlanResult, describe_levels and reverse_length live in :mod:`.settings` and
-#: :mod:`.result`; they are importable from here as before.
-__all__ = ["Planner", "PlannerSettings", "PlanResult", "Request", "LevelSearch", "Processed", "describe_levels",
-           "reverse_length"]
+__all__ = ["Planner", "LevelSearch", "Processed"]
 
 
 @dataclass

@@ -458,7 +458,7 @@ def path_to_msg(result, frame_id: str, stamp) -> Path:
 
     Parameters
     ----------
-    result : planner.PlanResult or None
+    result : result.PlanResult or None
         None gives an empty path (published when a plan failed).
     frame_id : str
         The map frame.
@@ -513,7 +513,7 @@ def markers_to_msg(result, start, goal, goal_half_width: float, frame_id: str, s
 
     Parameters
     ----------
-    result : planner.PlanResult or None
+    result : result.PlanResult or None
         None draws only the start and goal (a failed plan).
     start, goal : sequence of float or None
         (x [m], y [m], yaw [rad]); None leaves the marker out.

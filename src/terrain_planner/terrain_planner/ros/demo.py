@@ -25,7 +25,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from terrain_planner_msgs.msg import PlannerStatus
 
 from .conversions import yaw_from_quaternion
-from .node import PlannerNode, _code_name, parameters_from_settings
+from .node import PlannerNode, code_name, parameters_from_settings
 from ..scenario import load_scenario
 from .scenario_publisher import ScenarioPublisher
 
@@ -126,7 +126,7 @@ def main(argv=None) -> int:
 
 
 def _report(status: PlannerStatus, plans, planner: PlannerNode, scenario, out: Path) -> int:
-    print(f"planner_status: {_code_name(status.code)}" + (f": {status.message}" if status.message else ""))
+    print(f"planner_status: {code_name(status.code)}" + (f": {status.message}" if status.message else ""))
     print(f"  heuristic {status.heuristic}, resolution {status.resolution}, planning time "
           f"{status.planning_time:.3f} s, explored {status.explored_states} states "
           f"(generated {status.generated_states})")

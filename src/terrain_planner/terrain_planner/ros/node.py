@@ -59,7 +59,9 @@ from .actions import serve_actions
 from ..errors import InvalidInput, PlannerError, UnexpectedError, fmt_tuple
 from ..parameters import BY_NAME, PARAMETERS, MapOptions, Param, map_options_from_values, settings_from_values, \
     values_from_settings
-from ..planner import Planner, PlannerSettings, PlanResult, describe_levels
+from ..planner import Planner
+from ..result import PlanResult, describe_levels
+from ..settings import PlannerSettings
 from ..routes import RouteResult, plan_route
 from ..search import Budget
 from ..worker import Job, PlanningWorker
@@ -722,7 +724,7 @@ class PlannerNode(Node):
     def _log_failure(self, request: PlanRequest, status: PlannerStatus, error: PlannerError) -> None:
         """One log line for a failed request: INFO for the planner's own answers, ERROR with the
         traceback for an unexpected one (two call sites: rclpy fixes a call site's severity)."""
-        text = (f"request #{request.seq}: {_code_name(status.code)} after {status.planning_time:.3f} s, explored "
+        text = (f"request #{request.seq}: {code_name(status.code)} after {status.planning_time:.3f} s, explored "
                 f"{status.explored_states}, generated {status.generated_states}: {status.message}")
         try:
             if isinstance(error, UnexpectedError):
@@ -749,7 +751,8 @@ class PlannerNode(Node):
         super().destroy_node()
 
 
-def _code_name(code: int) -> str:
+def code_name(code: int) -> str:
+    """The name of a PlannerStatus code (``SUCCESS``, ``NO_PATH``...), or the number."""
     return conv.STATUS_NAMES.get(code, str(code))
 
 
