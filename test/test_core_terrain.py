@@ -8,7 +8,6 @@ rule: a point costs the highest cost of every region and every grid cell coverin
 default cost, all divided by the cheapest cost present.
 """
 import math
-import time
 
 import numpy as np
 import pytest
@@ -311,32 +310,29 @@ def test_many_small_regions_give_the_same_answers_as_one_region_at_a_time():
 
 
 
-class GapWatch:
-    """A cancel never set that notes the longest stretch of the planning thread's CPU time between
-    two looks at it [s]: a cancel that came then would wait that long."""
+@pytest.mark.parametrize("build", ["cost_on_grid", "flat_map"])
+def test_a_cancel_while_the_first_plan_builds_its_terrain_maps_stops_the_build(monkeypatch, build):
+    """Issue 22: the heuristic's terrain grid (cost_on_grid) and the search's and connection
+    checker's flat-cost map are built within the plan's budget: a cancel that comes as either build
+    starts stops it before it is done (at 9df9e9f a cancel waited out ~10 s of flat-cost map over
+    50,000 triangles).  A signal, not a clock: the cancel is set when the build is entered."""
+    import threading
 
-    def __init__(self) -> None:
-        self.last, self.longest = None, 0.0
-
-    def is_set(self) -> bool:
-        now = time.thread_time()
-        if self.last is not None:
-            self.longest = max(self.longest, now - self.last)
-        self.last = now
-        return False
-
-
-def test_a_cancel_during_the_first_plan_over_many_triangles_is_honoured_within_100_ms():
-    """Issue 22: the heuristic's terrain grid and the search's and connection checker's flat-cost
-    map are built within the plan's budget, so the first plan on a new terrain of 50,000
-    triangles looks at its cancel often (without the budget's check handed to them: 0.2 s and more
-    between looks).  The longest stretch left is the terrain's one call that takes the triangles'
-    boundaries (~30 ms quiet, ~55 ms on a loaded machine) and a shot costed over them."""
+    from terrain_planner.errors import PlanningCanceled
     from terrain_planner.planner import Planner
     from terrain_planner.settings import PlannerSettings
     from terrain_planner.world import World
 
-    world = World((0.0, 0.0, 40.0, 40.0), terrain=TerrainModel(triangles(50_000, side=40.0)))
-    watch = GapWatch()
-    Planner(PlannerSettings(max_resolution=1)).plan(world, (2.0, 2.0, 0.0), (38.0, 38.0), cancel=watch)
-    assert watch.longest < 0.1, watch.longest
+    cancel, finished = threading.Event(), []
+    original = getattr(TerrainModel, build)
+
+    def cancelled_as_it_starts(self, *args, **kwargs):
+        cancel.set()
+        out = original(self, *args, **kwargs)
+        finished.append(build)
+        return out
+    monkeypatch.setattr(TerrainModel, build, cancelled_as_it_starts)
+    world = World((0.0, 0.0, 40.0, 40.0), terrain=TerrainModel(triangles(20_000, side=40.0)))
+    with pytest.raises(PlanningCanceled):
+        Planner(PlannerSettings(max_resolution=1)).plan(world, (2.0, 2.0, 0.0), (38.0, 38.0), cancel=cancel)
+    assert finished == [], f"{build} ran to its end after the cancel"

@@ -91,6 +91,9 @@ class CostGrid:
     geometry: GridGeometry
 
 
+#: Polygons whose outlines are taken in one shapely call when a flat-cost map is built.
+_BOUNDARY_BATCH = 2_000
+
 #: Largest ratio between the dearest and the cheapest finite terrain cost.
 MAX_COST_RATIO = 1e6
 
@@ -347,8 +350,12 @@ class TerrainModel:
         if key not in self._flat_maps:
             mask = CoarseMask.for_reach(bounds, reach)
             if self.regions:
-                # Inside and outside a region are each one cost: only its boundary changes it.
-                mask.mark_lines(shapely.boundary(self._polygons), check)
+                # Inside and outside a region are each one cost: only its boundary changes it.  In
+                # batches: one shapely call over 50,000 polygons is ~50 ms without a look at the budget.
+                for first in range(0, len(self._polygons), _BOUNDARY_BATCH):
+                    mask.mark_lines(shapely.boundary(self._polygons[first:first + _BOUNDARY_BATCH]), check)
+                    if check is not None:
+                        check()
             for values, grid in zip(self._values, self.cost_grids):
                 self._mark_changes(mask, values, grid.geometry, check)
             if check is not None:
