@@ -77,7 +77,9 @@ if str(HERE) not in sys.path:
     sys.path.insert(0, str(HERE))
 
 from terrain_planner.errors import PlannerError  # noqa: E402
+from terrain_planner.maps import mask_cost_grid  # noqa: E402
 from terrain_planner.planner import Planner  # noqa: E402
+from terrain_planner.terrain import layer_terrain  # noqa: E402
 from terrain_planner.settings import PlannerSettings  # noqa: E402
 from terrain_planner.routes import plan_route  # noqa: E402
 from terrain_planner.scenario import load_scenario  # noqa: E402
@@ -308,8 +310,8 @@ def _from_msg_plan(path: Path, mode: str) -> Callable[[], tuple]:
         mask = None
         if spec:
             mask_msg = conv.occupancy_to_msg(load_map(path.parent / spec["map"]).grid, "map")
-            mask = conv.mask_cost_grid(conv.occupancy_from_msg(mask_msg), spec.get("kind", "speed_percent"))
-        terrain = conv.terrain_model(None, mask)
+            mask = mask_cost_grid(conv.occupancy_from_msg(mask_msg), spec.get("kind", "speed_percent"))
+        terrain = layer_terrain(None, mask)
         w = sc.world
         world = World(None, (), occupancy, occupied_threshold=w.occupied_threshold, allow_unknown=w.allow_unknown,
                       terrain=terrain, inflation_radius=w.inflation_radius)

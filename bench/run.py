@@ -29,7 +29,9 @@ sys.path.insert(0, str(HERE))
 import quality  # noqa: E402
 from worlds import field_100m, maze_50m, world_from  # noqa: E402
 
+from terrain_planner.maps import mask_cost_grid  # noqa: E402
 from terrain_planner.planner import Planner  # noqa: E402
+from terrain_planner.terrain import layer_terrain  # noqa: E402
 from terrain_planner.settings import PlannerSettings  # noqa: E402
 from terrain_planner.scenario import load_scenario  # noqa: E402
 from terrain_planner.vehicle import VehicleParams  # noqa: E402
@@ -185,7 +187,7 @@ def world_from_messages(map_msg, terrain_msg):
     from terrain_planner.world import World
 
     occupancy = conv.occupancy_from_msg(map_msg)
-    terrain = conv.terrain_model(conv.terrain_from_msg(terrain_msg), None)
+    terrain = layer_terrain(conv.terrain_from_msg(terrain_msg), None)
     return World(None, (), occupancy, terrain=terrain)
 
 
@@ -225,8 +227,8 @@ def scenario_map_case(path, name):
     def case():
         started = time.perf_counter()
         occupancy = conv.occupancy_from_msg(map_msg)
-        mask = conv.mask_cost_grid(conv.occupancy_from_msg(mask_msg), kind) if mask_msg is not None else None
-        terrain = conv.terrain_model(None, mask)
+        mask = mask_cost_grid(conv.occupancy_from_msg(mask_msg), kind) if mask_msg is not None else None
+        terrain = layer_terrain(None, mask)
         w = scenario.world
         world = World(None, (), occupancy, occupied_threshold=w.occupied_threshold, allow_unknown=w.allow_unknown,
                       terrain=terrain, inflation_radius=w.inflation_radius)

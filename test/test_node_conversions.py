@@ -92,7 +92,8 @@ def test_pose_frames():
 
 
 def test_terrain_layer_conversion():
-    from terrain_planner.ros.conversions import terrain_from_msg, terrain_model, terrain_to_msg
+    from terrain_planner.ros.conversions import terrain_from_msg, terrain_to_msg
+    from terrain_planner.terrain import layer_terrain as terrain_model
     from terrain_planner.grids import GridGeometry
     from terrain_planner.terrain import CostGrid
 
@@ -108,7 +109,7 @@ def test_terrain_layer_conversion():
 
 
 def test_a_layer_grid_and_a_mask_are_two_grids_of_one_model_the_higher_cost_wins():
-    from terrain_planner.ros.conversions import terrain_model, TerrainLayerData
+    from terrain_planner.terrain import TerrainLayerData, layer_terrain as terrain_model
     from terrain_planner.grids import GridGeometry
     from terrain_planner.terrain import CostGrid
 
@@ -121,7 +122,7 @@ def test_a_layer_grid_and_a_mask_are_two_grids_of_one_model_the_higher_cost_wins
 
 
 def test_mask_kinds():
-    from terrain_planner.ros.conversions import mask_cost_grid
+    from terrain_planner.maps import mask_cost_grid
     from terrain_planner.errors import InvalidInput
     from terrain_planner.grids import GridGeometry
     from terrain_planner.world import OccupancyGrid

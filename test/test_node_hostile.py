@@ -65,17 +65,17 @@ def test_every_request_gets_a_status_and_an_empty_plan_after_an_unexpected_error
     ok = _goal_status(h, GOAL)
     assert ok.code == P.SUCCESS and len(_plan_after(h, ok).poses) > 0
 
-    real_world = node_module.World
+    real_world = node_module.world_from_inputs
 
     def out_of_memory(*args, **kwargs):
         raise MemoryError()
 
     def unexpected():
-        monkeypatch.setattr(node_module, "World", out_of_memory)
+        monkeypatch.setattr(node_module, "world_from_inputs", out_of_memory)
         # A map-parameter change makes the worker build a new world.
         h.planner.set_parameters([Parameter("inflation_radius", value=0.01 * (1 + len(h.statuses)))])
         status = _goal_status(h, GOAL)
-        monkeypatch.setattr(node_module, "World", real_world)
+        monkeypatch.setattr(node_module, "world_from_inputs", real_world)
         assert status.code == P.INVALID_INPUT
         assert "unexpected MemoryError while building the world: out of memory" in status.message
         assert _plan_after(h, status).poses == []

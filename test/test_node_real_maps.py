@@ -22,7 +22,8 @@ def calls(monkeypatch):
     import terrain_planner.ros.node as node_module
 
     counts = Counter()
-    occupancy_from_msg, mask_cost_grid, world = conv.occupancy_from_msg, conv.mask_cost_grid, node_module.World
+    occupancy_from_msg, mask_cost_grid, world = conv.occupancy_from_msg, node_module.mask_cost_grid, \
+        node_module.world_from_inputs
 
     def counted_occupancy(msg, max_cells=conv.DEFAULT_MAX_CELLS, what="map"):
         counts[what] += 1
@@ -37,8 +38,8 @@ def calls(monkeypatch):
         return world(*args, **kwargs)
 
     monkeypatch.setattr(conv, "occupancy_from_msg", counted_occupancy)
-    monkeypatch.setattr(conv, "mask_cost_grid", counted_mask)
-    monkeypatch.setattr(node_module, "World", counted_world)
+    monkeypatch.setattr(node_module, "mask_cost_grid", counted_mask)
+    monkeypatch.setattr(node_module, "world_from_inputs", counted_world)
     return counts
 
 

@@ -133,7 +133,7 @@ def cell_costs(world: World, grid: CellGrid, probes: int = 3, check=None) -> np.
     return t
 
 
-def edge_free(world: World, grid: CellGrid, displacements: np.ndarray) -> np.ndarray:
+def edge_free(world: World, grid: CellGrid, displacements: np.ndarray, check=None) -> np.ndarray:
     """Whether the straight line between cell centres is free, per displacement.
 
     Blocking cells alone lets a wall thinner than a cell vanish from the
@@ -146,6 +146,8 @@ def edge_free(world: World, grid: CellGrid, displacements: np.ndarray) -> np.nda
     grid : CellGrid
     displacements : numpy.ndarray
         (D, 2) integer (column, row) displacements of the moves.
+    check : callable, optional
+        A planning budget's ``check``, called before each displacement's lines.
 
     Returns
     -------
@@ -167,6 +169,8 @@ def edge_free(world: World, grid: CellGrid, displacements: np.ndarray) -> np.nda
     if not near.size:
         return free
     for d, (di, dj) in enumerate(displacements):
+        if check is not None:
+            check()
         normal = np.array([-dj, di]) * grid.dx / lengths[d]
         open_lines = np.zeros(near.size, dtype=np.int64)
         # Like a cell, a move stays open if any of three parallel lines from cell to cell is
@@ -239,12 +243,12 @@ def neighbourhood_moves(name: str, grid: CellGrid, lattice: Lattice, with_factor
     return moves + (np.array(factors),) if with_factors else moves
 
 
-def move_edges(world: World, grid: CellGrid, moves):
-    """The ``edges`` argument of :func:`wavefront` for a neighbourhood's moves."""
+def move_edges(world: World, grid: CellGrid, moves, check=None):
+    """The ``edges`` argument of :func:`wavefront` for a neighbourhood's moves (``check``: a budget's)."""
     _, di, dj = moves
     pairs = np.stack([di.ravel(), dj.ravel()], axis=1)
     displacements, index = np.unique(pairs, axis=0, return_inverse=True)
-    return edge_free(world, grid, displacements), index.reshape(di.shape)
+    return edge_free(world, grid, displacements, check), index.reshape(di.shape)
 
 
 def wavefront(grid: CellGrid, t: np.ndarray, goal_nodes: np.ndarray, moves, step: float,
@@ -408,7 +412,7 @@ def build_heuristic(name: str, world: World, lattice: Lattice, goal: GoalRegion,
             goal_nodes = (gy * grid.nx + gx).ravel()
             moves = neighbourhood_moves(name, plane, lattice)
             dist = wavefront(plane, t, goal_nodes, moves, lattice.step, check_budget,
-                             move_edges(world, plane, moves))
+                             move_edges(world, plane, moves, check_budget))
             values = np.repeat(dist, K, axis=2)
         else:
             gy, gx, gk = np.meshgrid(np.arange(rows.start, rows.stop), np.arange(cols.start, cols.stop),
@@ -419,5 +423,5 @@ def build_heuristic(name: str, world: World, lattice: Lattice, goal: GoalRegion,
             *moves, factors = neighbourhood_moves(name, grid, lattice, with_factors=True)
             moves = tuple(moves)
             values = wavefront(grid, t, goal_nodes, moves, lattice.step, check_budget,
-                               move_edges(world, grid, moves), factors)
+                               move_edges(world, grid, moves, check_budget), factors)
     return Heuristic(name, grid, values, time.perf_counter() - started)

@@ -34,6 +34,7 @@ import yaml
 
 from .errors import InvalidInput
 from .grids import GridGeometry
+from .terrain import CostGrid
 from .world import OccupancyGrid
 
 MODES = ("trinary", "scale", "raw")
@@ -692,6 +693,18 @@ def cost_mask_costs(values: np.ndarray) -> np.ndarray:
 #: How a terrain mask's values read, and the rule of each (the node's ``terrain_mask_kind``,
 #: a scenario's ``terrain_mask.kind``).
 MASK_KINDS = {"speed_percent": speed_mask_costs, "cost": cost_mask_costs}
+
+
+def mask_cost_grid(grid, kind: str) -> CostGrid:
+    """The terrain cost grid of a Nav2-style filter mask (``world.OccupancyGrid`` values read as
+    ``kind``, :func:`mask_costs`), in the mask's own geometry.
+
+    Raises
+    ------
+    InvalidInput
+        Unknown kind.
+    """
+    return CostGrid(mask_costs(grid.data, kind), grid.geometry)
 
 
 def mask_costs(values: np.ndarray, kind: str) -> np.ndarray:

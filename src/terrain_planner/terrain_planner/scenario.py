@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InvalidInput
-from .maps import clip, load_map, map_from_meta, mask_costs, quote, read_yaml
+from .maps import clip, load_map, map_from_meta, mask_cost_grid, mask_costs, quote, read_yaml
 from .parameters import DEFAULT_MAX_CELLS
 from .settings import PlannerSettings
 from .terrain import CostGrid, TerrainModel, TerrainRegion, make_polygon
@@ -230,7 +230,7 @@ def load_cost_mask(spec, base: Path, max_cells: int = DEFAULT_MAX_CELLS) -> Cost
     kind = spec.get("kind", "speed_percent")
     mask_costs(np.zeros(0, dtype=np.int8), kind)  # an unknown kind fails before the map is read
     grid = load_map(base / spec["map"], max_cells).grid
-    return CostGrid(mask_costs(grid.data, kind), grid.geometry)
+    return mask_cost_grid(grid, kind)
 
 
 def _expect(value, what: str) -> dict:

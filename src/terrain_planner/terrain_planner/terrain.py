@@ -144,6 +144,41 @@ def _grid_axes(g: GridGeometry, xs: np.ndarray, ys: np.ndarray):
     return in_x, col[in_x], in_y, row[in_y]
 
 
+@dataclass(frozen=True)
+class TerrainLayerData:
+    """A terrain layer as plain data: polygons, an optional cost grid and the default cost.
+
+    Attributes
+    ----------
+    regions : tuple of TerrainRegion
+    cost_grid : CostGrid or None
+    default_cost : float
+        [dimensionless], finite and > 0.
+    frame_id : str
+        Frame of the polygons and grid ('' = the map's).
+    """
+
+    regions: tuple
+    cost_grid: CostGrid | None
+    default_cost: float
+    frame_id: str = ""
+
+
+def layer_terrain(layer: TerrainLayerData | None, mask: CostGrid | None = None) -> "TerrainModel":
+    """The terrain model of a terrain layer and an optional mask cost grid (:func:`merge_terrain`: the
+    highest cost of whatever covers a point, for any extents and resolutions); uniform cost 1 without
+    either.
+
+    Raises
+    ------
+    InvalidInput
+        The costs together span more than the terrain model's ratio.
+    """
+    if layer is None:
+        return merge_terrain((), 1.0, None, mask)
+    return merge_terrain(layer.regions, layer.default_cost, layer.cost_grid, mask)
+
+
 def merge_terrain(layer_regions=(), layer_default_cost: float = 1.0, layer_grid: CostGrid | None = None,
                   mask_grid: CostGrid | None = None) -> "TerrainModel":
     """The terrain model of a terrain layer (regions, default cost, optional cost grid) and an optional mask.

@@ -18,7 +18,7 @@ from scipy import ndimage
 
 from .errors import InvalidInput, fmt, fmt_tuple, truncate
 from .grids import ClearMap, CoarseMask, GridGeometry, Raster
-from .terrain import TerrainModel
+from .terrain import CostGrid, TerrainLayerData, TerrainModel, layer_terrain
 
 
 @dataclass(frozen=True)
@@ -345,6 +345,22 @@ class World:
             lines = shapely.linestrings(points)
             blocked |= shapely.intersects(self._union, lines)
         return blocked
+
+
+def world_from_inputs(occupancy: OccupancyGrid, layer: TerrainLayerData | None = None, mask: CostGrid | None = None,
+                      occupied_threshold: int = 65, allow_unknown: bool = True, inflation_radius: float = 0.0,
+                      check=None) -> World:
+    """The world of a map, an optional terrain layer and an optional mask's cost grid, as the node and
+    a scenario with a map build it: bounds the map's, terrain by :func:`.terrain.layer_terrain`,
+    within ``check`` (a planning budget's).
+
+    Raises
+    ------
+    InvalidInput
+        Bad map options, an inflation larger than the map, terrain costs beyond the ratio.
+    """
+    return World(None, (), occupancy, occupied_threshold=occupied_threshold, allow_unknown=allow_unknown,
+                 terrain=layer_terrain(layer, mask), inflation_radius=inflation_radius, check=check)
 
 
 def path_cost(world: World, path, spacing: float = 0.05) -> float:

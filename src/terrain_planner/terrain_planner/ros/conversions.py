@@ -27,7 +27,6 @@ from __future__ import annotations
 import array
 import dataclasses
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import shapely
@@ -40,9 +39,9 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from ..errors import InvalidInput, PlannerError, fmt, truncate
 from ..grids import GridGeometry
-from ..maps import MASK_KINDS, mask_costs
+from ..maps import MASK_KINDS
 from ..result import Report, report_of_error, report_of_plan, report_of_route
-from ..terrain import CostGrid, TerrainModel, TerrainRegion, make_polygon, merge_terrain
+from ..terrain import CostGrid, TerrainLayerData, TerrainRegion, make_polygon
 from ..world import OccupancyGrid, check_bounds
 from ..parameters import DEFAULT_MAX_CELLS  # the largest grid accepted by default [cells]
 
@@ -270,47 +269,7 @@ def _info(g: GridGeometry, info: MapMetaData | None = None) -> MapMetaData:
     return info
 
 
-def mask_cost_grid(grid: OccupancyGrid, kind: str) -> CostGrid:
-    """The terrain cost grid of a Nav2-style filter mask.
-
-    Parameters
-    ----------
-    grid : world.OccupancyGrid
-        The mask's values (checked by :func:`occupancy_from_msg`).
-    kind : str
-        ``speed_percent`` (Nav2 speed filter, percent type: cost = 100 /
-        speed limit, 100 % limit impassable) or ``cost`` (v in 0..99 costs
-        1 + v / 10, 100 impassable); see :mod:`.maps`.
-
-    Raises
-    ------
-    InvalidInput
-        Unknown kind.
-    """
-    return CostGrid(mask_costs(grid.data, kind), grid.geometry)
-
-
 # --------------------------------------------------------------------------- terrain
-
-
-@dataclass(frozen=True)
-class TerrainLayerData:
-    """A checked ``TerrainLayer`` as core objects.
-
-    Attributes
-    ----------
-    regions : tuple of terrain.TerrainRegion
-    cost_grid : terrain.CostGrid or None
-    default_cost : float
-        [dimensionless], finite and > 0.
-    frame_id : str
-        Frame of the polygons and grid ('' = the map's).
-    """
-
-    regions: tuple
-    cost_grid: CostGrid | None
-    default_cost: float
-    frame_id: str
 
 
 def _check_cost(value: float, what: str) -> float:
@@ -433,21 +392,6 @@ def terrain_to_msg(regions, default_cost: float = 1.0, cost_grid: CostGrid | Non
         values.frombytes(np.ascontiguousarray(cost_grid.costs, dtype=np.float32).tobytes())
         msg.costs = values
     return msg
-
-
-def terrain_model(layer: TerrainLayerData | None, mask: CostGrid | None) -> TerrainModel:
-    """The core ``TerrainModel`` of a terrain layer and an optional mask cost grid
-    (:func:`..terrain.merge_terrain`: the highest cost of whatever covers a point, for any extents
-    and resolutions); uniform cost 1 without either.
-
-    Raises
-    ------
-    InvalidInput
-        The costs together span more than the terrain model's ratio.
-    """
-    if layer is None:
-        return merge_terrain((), 1.0, None, mask)
-    return merge_terrain(layer.regions, layer.default_cost, layer.cost_grid, mask)
 
 
 # --------------------------------------------------------------------------- results

@@ -65,7 +65,9 @@ from ..settings import PlannerSettings
 from ..routes import RouteResult, plan_route
 from ..search import Budget
 from ..worker import Job, PlanningWorker
-from ..world import World, check_inflation
+from ..maps import mask_cost_grid
+from ..terrain import TerrainLayerData, layer_terrain
+from ..world import World, check_inflation, world_from_inputs
 
 
 # --------------------------------------------------------------------------- parameters
@@ -185,7 +187,7 @@ class _Inputs:
 
     occupancy: object
     map_frame: str | None
-    terrain: conv.TerrainLayerData | None
+    terrain: TerrainLayerData | None
     mask: object
     mask_frame: str
     versions: tuple
@@ -203,7 +205,7 @@ class NodeInputs:
     Attributes
     ----------
     occupancy : world.OccupancyGrid or None
-    terrain : conversions.TerrainLayerData or None
+    terrain : terrain.TerrainLayerData or None
     mask : terrain.CostGrid or None
         The mask's terrain costs, as read by ``terrain_mask_kind``.
     versions : tuple of int
@@ -211,7 +213,7 @@ class NodeInputs:
     """
 
     occupancy: object
-    terrain: conv.TerrainLayerData | None
+    terrain: TerrainLayerData | None
     mask: object
     versions: tuple
 
@@ -258,7 +260,7 @@ class PlannerNode(Node):
         # Inputs, guarded by self._cv.
         self._occupancy = None
         self._map_frame: str | None = None
-        self._terrain: conv.TerrainLayerData | None = None
+        self._terrain: TerrainLayerData | None = None
         self._mask = None
         self._mask_frame = ""
         self._versions = [0, 0, 0]  # map, terrain, mask
@@ -321,7 +323,7 @@ class PlannerNode(Node):
                 check_inflation(options.inflation_radius, occupancy.geometry.bounds)
             if mask is not None and options.terrain_mask_kind != mask[1]:
                 # The mask read another way, with the layer: their costs' ratio is checked now too.
-                conv.terrain_model(layer, conv.mask_cost_grid(mask[0], options.terrain_mask_kind))
+                layer_terrain(layer, mask_cost_grid(mask[0], options.terrain_mask_kind))
         except InvalidInput as exc:
             self.get_logger().warning(f"parameter change rejected: {exc}")
             return SetParametersResult(successful=False, reason=str(exc))
@@ -414,7 +416,7 @@ class PlannerNode(Node):
             conv.check_frame(layer.frame_id, map_frame, "terrain layer")
             with self._cv:
                 mask = None if self._mask is None else self._mask[2]
-            conv.terrain_model(layer, mask)  # the costs together (their ratio) are refused now, not at each plan
+            layer_terrain(layer, mask)  # the costs together (their ratio) are refused now, not at each plan
             with self._cv:
                 self._terrain = layer
                 self._versions[1] += 1
@@ -434,10 +436,10 @@ class PlannerNode(Node):
             grid = conv.occupancy_from_msg(msg, max_cells, "terrain_mask")
             conv.check_frame(msg.header.frame_id, map_frame, "terrain_mask")
             # Converted once per message (and here, so it fails now rather than at plan time).
-            costs = conv.mask_cost_grid(grid, kind)
+            costs = mask_cost_grid(grid, kind)
             with self._cv:
                 layer = self._terrain
-            conv.terrain_model(layer, costs)  # the costs together (their ratio) are refused now, not at each plan
+            layer_terrain(layer, costs)  # the costs together (their ratio) are refused now, not at each plan
             with self._cv:
                 self._mask, self._mask_frame = (grid, kind, costs), msg.header.frame_id
                 self._versions[2] += 1
@@ -603,13 +605,11 @@ class PlannerNode(Node):
             conv.check_frame(inputs.mask_frame, map_frame, "terrain_mask")
             grid, kind, mask = inputs.mask
             if kind != inputs.map_options.terrain_mask_kind:  # the parameter changed after the mask arrived
-                mask = conv.mask_cost_grid(grid, inputs.map_options.terrain_mask_kind)
-        terrain = conv.terrain_model(inputs.terrain, mask)
+                mask = mask_cost_grid(grid, inputs.map_options.terrain_mask_kind)
         o = inputs.map_options
         started = time.monotonic()
-        world = World(None, (), inputs.occupancy, occupied_threshold=o.occupied_threshold,
-                      allow_unknown=o.allow_unknown, terrain=terrain, inflation_radius=o.inflation_radius,
-                      check=check)
+        world = world_from_inputs(inputs.occupancy, inputs.terrain, mask, o.occupied_threshold, o.allow_unknown,
+                                  o.inflation_radius, check)
         self.get_logger().info(f"world built in {time.monotonic() - started:.3f} s (map v{inputs.versions[0]}, "
                                f"terrain v{inputs.versions[1]}, mask v{inputs.versions[2]})")
         return world
