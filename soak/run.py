@@ -478,9 +478,6 @@ def run_spam(seconds: float, rate: float, log, log_dir: Path, node_allocator: st
             executor.spin_once(timeout_sec=0.01)
         return pred()
 
-    def idle_rss() -> tuple[float, list[int]]:
-        return node_idle_rss(proc.pid, spin_until)
-
     checks: dict[str, bool] = {}
     out: dict = {"map": f"{geometry.width} x {geometry.height} cells of {geometry.resolution} m "
                         f"({size:.0f} x {size:.0f} m)", "goals_sent": n_goals, "rate_hz": rate,
@@ -505,7 +502,7 @@ def run_spam(seconds: float, rate: float, log, log_dir: Path, node_allocator: st
         checks["one plan takes >= 1 s on this map"] = out["single_plan_s"] >= 1.0
         # Idle after the warm-up: the node holds this map's world and the final goal's heuristic,
         # as it will after the spam, whose last goal is the same.
-        rss_idle_before, rss_idle_before_samples = idle_rss()
+        rss_idle_before, rss_idle_before_samples = node_idle_rss(proc.pid, spin_until)
         rss_start = rss_kb(proc.pid)
         n_before = len(statuses)
         goals_before = node_log.read_text().count("goal_pose: goal (")   # the warm-up's
@@ -540,7 +537,7 @@ def run_spam(seconds: float, rate: float, log, log_dir: Path, node_allocator: st
         done = spin_until(lambda: any(s.code == PlannerStatus.SUCCESS for _, s in statuses[n_before:]), 120.0)
         spin_until(lambda: False, 1.0)
         # Idle again, after the same final-goal plan as the warm-up.
-        rss_idle_after, rss_idle_after_samples = idle_rss()
+        rss_idle_after, rss_idle_after_samples = node_idle_rss(proc.pid, spin_until)
         final_wait = (statuses[-1][0] - spam_end) if statuses else math.nan
         received = node_log.read_text().count("goal_pose: goal (") - goals_before
         spam_statuses = [s for _, s in statuses[n_before:]]
@@ -675,9 +672,6 @@ def run_action(seconds: float, rate: float, log, log_dir: Path, node_allocator: 
             executor.spin_once(timeout_sec=0.01)
         return pred()
 
-    def idle_rss() -> tuple[float, list[int]]:
-        return node_idle_rss(proc.pid, spin_until)
-
     def goal_msg(pair):
         (sx, sy, syaw), (gx, gy) = pair
         return ComputePathToPose.Goal(goal=pose_stamped(gx, gy, 0.0, "map"), start=pose_stamped(sx, sy, syaw, "map"),
@@ -709,7 +703,7 @@ def run_action(seconds: float, rate: float, log, log_dir: Path, node_allocator: 
         if warm.status != GoalStatus.STATUS_SUCCEEDED:
             raise RuntimeError(f"warm-up goal ended {status_names.get(warm.status)}: {warm.result.error_msg}")
         out["single_plan_s"] = warm.result.status.planning_time
-        rss_idle_before, rss_idle_before_samples = idle_rss()
+        rss_idle_before, rss_idle_before_samples = node_idle_rss(proc.pid, spin_until)
         requests_before, n_before = requests_in_log(), len(statuses)
         seen.clear()
         ended.clear()
@@ -755,7 +749,7 @@ def run_action(seconds: float, rate: float, log, log_dir: Path, node_allocator: 
                              and len(statuses) - n_before >= n_goals, ACTION_DRAIN)
         drain_s = time.monotonic() - spam_end
         spin_until(lambda: False, 1.0)
-        rss_idle_after, rss_idle_after_samples = idle_rss()
+        rss_idle_after, rss_idle_after_samples = node_idle_rss(proc.pid, spin_until)
         spam_statuses = statuses[n_before:]
         by_status: dict[str, int] = {}
         for key in accepted:

@@ -284,7 +284,7 @@ class PlannerNode(Node):
         inputs = MutuallyExclusiveCallbackGroup()
         self.create_subscription(OccupancyGridMsg, "map", self._on_map, _latched(), callback_group=inputs)
         # Raw: a layer's size is checked before rclpy spends seconds deserialising it on this thread.
-        self.create_subscription(TerrainLayer, "terrain", self._on_terrain_bytes, _latched(), callback_group=inputs,
+        self.create_subscription(TerrainLayer, "terrain", self._on_terrain, _latched(), callback_group=inputs,
                                  raw=True)
         self.create_subscription(OccupancyGridMsg, "terrain_mask", self._on_mask, _latched(), callback_group=inputs)
         # Poses: reliable and volatile, as RViz's tools publish them.
@@ -397,22 +397,12 @@ class PlannerNode(Node):
             kept = "keeping the previous map" if self._occupancy is not None else "no map yet"
             self.reject(exc, "map", prefix=f"map rejected ({kept}): ")
 
-    def _on_terrain_bytes(self, data: bytes) -> None:
-        try:
-            with self._cv:
-                max_cells = self._map_options.max_map_cells
-            msg = conv.terrain_from_bytes(data, max_cells)
-        except Exception as exc:
-            kept = "keeping the previous terrain" if self.inputs().terrain is not None else "no terrain yet"
-            self.reject(exc, "terrain", prefix=f"terrain rejected ({kept}): ")
-            return
-        self._on_terrain(msg)
-
-    def _on_terrain(self, msg: TerrainLayer) -> None:
+    def _on_terrain(self, data: bytes) -> None:
+        """A raw TerrainLayer: refused by size before it is deserialised, then checked and converted."""
         try:
             with self._cv:
                 max_cells, map_frame = self._map_options.max_map_cells, self._map_frame
-            layer = conv.terrain_from_msg(msg, max_cells)
+            layer = conv.terrain_from_msg(conv.terrain_from_bytes(data, max_cells), max_cells)
             conv.check_frame(layer.frame_id, map_frame, "terrain layer")
             with self._cv:
                 mask = None if self._mask is None else self._mask[2]
