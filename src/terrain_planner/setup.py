@@ -7,7 +7,7 @@ keeping its subdirectories. config/ may be missing or empty.
 import os
 from glob import glob
 
-from setuptools import setup
+from setuptools import find_packages, setup
 
 package_name = 'terrain_planner'
 
@@ -34,7 +34,8 @@ def config_data_files():
 setup(
     name=package_name,
     version='0.1.0',
-    packages=[package_name, package_name + '.ros'],
+    # Every subpackage (steering, kernels, ros): a plain `colcon build` installs only what is listed.
+    packages=find_packages(include=[package_name, package_name + '.*']),
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),

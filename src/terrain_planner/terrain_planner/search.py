@@ -47,10 +47,8 @@ state (larger g), which makes the search run straight down an exact heuristic.
 
 from __future__ import annotations
 
-import heapq
 import math
 import time
-from array import array
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -61,6 +59,8 @@ from .collision import Collision, EdgeCost
 from .connections import ConnectionChecker
 from .errors import InvalidInput, NoPathFound, PlanningCanceled, PlanningTimeout
 from .heuristics import CostToGo
+from .kernels import astar as ka
+from .kernels.geometry import pack_rasters, pack_terrain
 from .space import CellGrid, GoalRegion
 from .steering import SteeringPath
 from .vehicle import Lattice, MotionModel
@@ -290,242 +290,273 @@ def astar(world: World, lattice: Lattice, goal: GoalRegion, heuristic: CostToGo,
     PlanningTimeout, PlanningCanceled
         From the budget.
     """
-    # A hot loop, hence one long function (about 240 lines, over the 120 of the rest of the core):
-    # the loop below runs once per explored state and reads every table as a local variable of
-    # this frame, which Python looks up several times faster than attributes or a helper's
-    # arguments; the tables are built right above it for the same reason.
     if cost_model not in COST_MODELS:
         raise InvalidInput(f"unknown cost_model {cost_model!r}; choose one of {', '.join(COST_MODELS)}")
     if shots is not None and cost_model != "integral":
         raise InvalidInput("the analytic expansion ranks shots by their terrain cost: it needs cost_model integral")
     started = time.perf_counter()
-    grid = CellGrid.for_world(world, lattice)
-    flat_cell = grid.flat_cell_function()
-    K = lattice.n_headings
-    step = lattice.step
-    # Arc length of each primitive, and the longest: what a state's clear maps must cover.
-    lengths = lattice.lengths
-    reach = lattice.reach
-    motions = lattice.motions
-    A = len(motions)
-    factors = lattice.cost_factors
-    directions = [p.direction for p in motions]
-    # With reverse gear a cell keeps one state per direction of arrival, so that a cusp's penalty
-    # cannot let a state that must still turn round block one that need not.
-    D = 2 if any(d < 0 for d in directions) else 1
-    slots = [0 if d > 0 else 1 for d in directions] if D == 2 else [0] * A
-    # Indexed by a state's action, the start's -1 reading the trailing 0 (no slot, no direction); a
-    # forward-only car never pays for a cusp, so its directions read 0 too.
-    slot_of = slots + [0]
-    dir_of = (directions if D == 2 else [0] * A) + [0]
-    cusp_int = math.ceil(lattice.motion.change_direction_penalty * COST_SCALE)
-    collision = Collision(world, footprint)
-    free_primitives = collision.primitives(lattice, sweeps)
-    # The loop below runs per expanded state: it reads plain Python lists, typed arrays and
-    # memoryviews, which index an order of magnitude faster than numpy scalars.
-    ends = lattice.primitives[:, :, -1, :2].tolist()  # [heading][primitive] -> [dx, dy]
-    next_m = lattice.successor_heading.tolist()
-    KD = K * D
-    # Index in ``best`` of each successor, less its cell's: heading, then direction slot.
-    next_key = [[mk * D + slots[a] for a, mk in enumerate(row)] for row in next_m]
-    # Heuristic layer of every lattice heading (the heuristic grid is absolute).
-    layer_of = grid.heading_layer(lattice.heading(np.arange(K))).tolist()
-    h_of = _heuristic_table(heuristic, grid)
-    budget.check()  # the tables above scale with the grid; the maps below may be built now
-    terrain = world.terrain
-    literal = cost_model == "paper_eq5"
-    prune = D == 2 and not literal
-    # Edge costs round up, so a path's integer cost is never below its length.
-    length_int = [math.ceil(length * COST_SCALE) for length in lengths]
+    search = _KernelSearch(world, lattice, goal, heuristic, start, budget, cost_model == "paper_eq5", shots,
+                           footprint, sweeps)
+    return search.run(started)
 
-    def edge_costs(t: float) -> tuple:
-        """Integer cost of each primitive over terrain of one cost t (None where impassable)."""
-        return tuple(math.ceil(length * t * f * COST_SCALE) if t < math.inf else None
-                     for length, f in zip(lengths, factors))
-    default_edges = edge_costs(terrain.default_cost)
-    # States with no obstacle, or one terrain cost, within one action's reach (and the footprint's
-    # beyond it) skip the exact tests.
-    clear = collision.clear_map(reach)
-    edge_cost = EdgeCost(world, reach, budget.check)
-    primitive_costs = edge_cost.primitives(lattice)
-    flat = edge_cost.flat
-    clear_flags = clear.flags
-    flat_costs = None if flat is None else flat.costs
-    if flat is not None and (flat.origin, flat.cell, flat.nx, flat.ny) != (clear.origin, clear.cell, clear.nx, clear.ny):
-        raise AssertionError("the clearance and flat-cost maps must share their cells")
-    default_cost = terrain.default_cost
-    budget.check()
 
-    # Every generated state, by id: position [m], heading index, parent id, action, integer cost.
-    # Typed arrays hold a million states in 48 MB, a third of what tuples or lists take.
-    # The action is the primitive's index in the lattice's table (-1 for the start).
-    xs, ys = array("d", [start[0]]), array("d", [start[1]])
-    ms, parents, acts, costs = array("q", [0]), array("q", [-1]), array("q", [-1]), array("q", [0])
-    # Best rank (integer cost, or length for paper_eq5) that reached each cell (and direction).
-    best_array = np.full(grid.size * D, _INF, dtype=np.int64)
-    best = memoryview(best_array)
-    cell0 = flat_cell(start[0], start[1])
-    h0 = h_of[cell0 * K + layer_of[0]]
-    t0 = float(terrain.cost_at(np.array([start[0]]), np.array([start[1]]))[0]) if literal else 1.0
-    f0 = h0 if not literal else _scaled(t0, h0)
-    # (f, -rank, id): rank is the integer cost (or length) used for ordering.
-    open_list = [(f0, 0, 0)]
-    best[cell0 * K * D] = 0
-    budget.generated += 1  # the start
-    explored = 0
-    hw = goal.half_width
-    gx, gy = goal.x, goal.y
-    any_heading = goal.heading is None
-    all_free = (True,) * A
-    push, pop = heapq.heappush, heapq.heappop
-    table = (xs, ys, ms, parents, acts, costs)
-    # The best goal candidate from a shot so far: (total integer cost, state id, shot).
-    candidate = None
-    if shots is not None:
-        accept = math.floor(shots.lower_bound(start) * (1 + shots.tolerance) * COST_SCALE)
-        d_min = math.inf
-        since_shot = 0
-        shot_every = 1
-    while open_list:
-        f, neg_rank, sid = pop(open_list)
-        x, y, m = xs[sid], ys[sid], ms[sid]
-        cell_here = flat_cell(x, y)
-        a_here = acts[sid]
-        dir_here = dir_of[a_here]
-        if -neg_rank > best[(cell_here * K + m) * D + slot_of[a_here]]:
-            continue  # a cheaper state reached this cell after this one was queued
+class _KernelSearch:
+    """One level's search: the tables of the compiled loop (:mod:`.kernels.astar`) and the Python
+    answers to its events (exact tests, shots, the goal, the budget)."""
+
+    def __init__(self, world, lattice, goal, heuristic, start, budget, literal, shots, footprint, sweeps) -> None:
+        self.lattice, self.goal, self.budget, self.shots, self.literal = lattice, goal, budget, shots, literal
+        self.terrain = world.terrain
+        grid = CellGrid.for_world(world, lattice)
+        K = lattice.n_headings
+        motions = lattice.motions
+        A = len(motions)
+        directions = [p.direction for p in motions]
+        # With reverse gear a cell keeps one state per direction of arrival, so that a cusp's penalty
+        # cannot let a state that must still turn round block one that need not.
+        D = 2 if any(d < 0 for d in directions) else 1
+        slots = [0 if d > 0 else 1 for d in directions] if D == 2 else [0] * A
+        # Indexed by a state's action + 1, the start's -1 reading the leading 0 (no slot, no
+        # direction); a forward-only car never pays for a cusp, so its directions read 0 too.
+        self.slot_of = np.array([0] + slots, dtype=np.int64)
+        self.dir_of = np.array([0] + (directions if D == 2 else [0] * A), dtype=np.int64)
+        cusp_int = math.ceil(lattice.motion.change_direction_penalty * COST_SCALE)
+        collision = Collision(world, footprint)
+        self.free_primitives = collision.primitives(lattice, sweeps)
+        self.ends = np.ascontiguousarray(lattice.primitives[:, :, -1, :2])
+        self.rel = np.ascontiguousarray(lattice.primitives[:, :, :, :2])
+        self.next_m = np.ascontiguousarray(lattice.successor_heading, dtype=np.int64)
+        # Index in ``best`` of each successor, less its cell's: heading, then direction slot.
+        self.next_key = self.next_m * D + np.array(slots, dtype=np.int64)[None, :]
+        # Heuristic layer of every lattice heading (the heuristic grid is absolute).
+        self.layer_of = grid.heading_layer(lattice.heading(np.arange(K))).astype(np.int64)
+        self.h_of, self.ask = _heuristic_table(heuristic, grid)
+        budget.check()  # the tables above scale with the grid; the maps below may be built now
+        terrain = world.terrain
+        self.factors = np.array(lattice.cost_factors, dtype=np.float64)
+        self.lengths = np.array(lattice.lengths, dtype=np.float64)
+        # Edge costs round up, so a path's integer cost is never below its length.
+        self.length_int = np.array([math.ceil(length * COST_SCALE) for length in lattice.lengths], dtype=np.int64)
+        self.default_edges = np.array([math.ceil(length * terrain.default_cost * f * COST_SCALE)
+                                       for length, f in zip(lattice.lengths, lattice.cost_factors)], dtype=np.int64)
+        # States with no obstacle, or one terrain cost, within one action's reach (and the footprint's
+        # beyond it) skip the exact tests.
+        clear = collision.clear_map(lattice.reach)
+        edge_cost = EdgeCost(world, lattice.reach, budget.check)
+        self.primitive_costs = edge_cost.primitives(lattice)
+        flat = self.flat = edge_cost.flat
+        if flat is not None and (flat.origin, flat.cell, flat.nx, flat.ny) != (clear.origin, clear.cell, clear.nx, clear.ny):
+            raise AssertionError("the clearance and flat-cost maps must share their cells")
+        self.clear_flags = np.frombuffer(clear.flags, dtype=np.uint8)
+        self.flat_costs = np.zeros(0) if flat is None else np.frombuffer(flat.costs, dtype=np.float64)
         budget.check()
-        explored += 1
-        budget.expansions += 1
-        if abs(x - gx) <= hw and abs(y - gy) <= hw and (
-                any_heading or goal.contains(x, y, float(lattice.heading(m)))):
-            if shots is None:
-                return _outcome(sid, table, lattice, explored, time.perf_counter() - started)
-            # In the goal region: one last shot to the goal point itself, then the best candidate.
-            path, shot_cost = shots.shoot(x, y, float(lattice.heading(m)), dir_here)
-            if shot_cost < math.inf:
-                # The lattice's own path completed to the goal point: a candidate like the others,
-                # all of which end there, so the cheapest wins.
-                total = costs[sid] + math.ceil(shot_cost * COST_SCALE)
-                if candidate is None or total < candidate[0]:
-                    candidate = (total, sid, path)
-            elif candidate is None or candidate[0] > costs[sid] + math.hypot(x - gx, y - gy) * COST_SCALE:
-                # No shot from here: ending in the region saves at least the distance to the goal
-                # point, so a candidate dearer than that loses to the lattice's own path.
-                return _outcome(sid, table, lattice, explored, time.perf_counter() - started)
-            return _outcome(candidate[1], table, lattice, explored, time.perf_counter() - started,
-                            candidate[2], candidate[0])
+        rasters = pack_rasters(world)
+        self.rasters = (rasters.bounds, rasters.padded, rasters.geometry)
+        self.packed_terrain = pack_terrain(terrain).arrays()
+        n_samples = self.rel.shape[2]
+        ip = np.zeros(ka.N_INT, dtype=np.int64)
+        ip[[ka.I_NX, ka.I_NY, ka.I_K, ka.I_D, ka.I_A]] = grid.nx, grid.ny, K, D, A
+        ip[ka.I_LITERAL] = literal
+        ip[ka.I_PRUNE] = D == 2 and not literal
+        ip[ka.I_SHOTS] = shots is not None
+        ip[ka.I_CUSP] = cusp_int
+        ip[[ka.I_CLEAR_NX, ka.I_CLEAR_NY]] = clear.nx, clear.ny
+        ip[ka.I_FLAT] = flat is not None
+        # The kernel tests collisions of a point robot against rasters itself; a footprint's sweep
+        # and obstacle polygons are asked of Python (shapely), as is a point near a region's edge.
+        ip[ka.I_COLLIDE] = footprint is None and world.obstacle_union is None
+        ip[ka.I_COST] = True
+        ip[ka.I_NSAMPLES] = n_samples
+        fp = np.zeros(ka.N_FLOAT)
+        fp[[ka.F_X0, ka.F_Y0, ka.F_DX]] = grid.origin[0], grid.origin[1], grid.dx
+        fp[[ka.F_GX, ka.F_GY, ka.F_HW]] = goal.x, goal.y, goal.half_width
+        fp[[ka.F_CLEAR_X0, ka.F_CLEAR_Y0, ka.F_CLEAR_CELL]] = clear.origin[0], clear.origin[1], clear.cell
+        fp[ka.F_DEFAULT] = terrain.default_cost
+        fp[ka.F_STEP] = lattice.step
+        fp[ka.F_D_MIN] = math.inf
+        ctx = np.zeros(ka.CTX_SIZE, dtype=np.int64)
+        ctx[ka.SHOT_EVERY] = 1
+        ctx[ka.CHECK_EVERY] = ka.CHECK_EVERY_STATES
+        self.expansions0, self.generated0 = budget.expansions, budget.generated
+        ctx[ka.EXPANSION_LIMIT] = budget.max_expansions - budget.expansions
         if shots is not None:
-            # Distance, not h, paces the shots: it bounds a shot's length whatever the heuristic
-            # (h is 0 everywhere for Dijkstra, and the wavefront's can be infinite).
-            d_here = math.hypot(x - gx, y - gy)
-            if d_here < d_min:
-                d_min = d_here
-            since_shot += 1
-            if (since_shot >= shot_every and d_here <= shots.max_length and shots.tried * 4 <= explored) \
-                    or sid == 0:
-                since_shot = 0
-                shot_every = max(1, int(d_min / (shots.ratio * step)))
-                path, shot_cost = shots.shoot(x, y, float(lattice.heading(m)), dir_here)
-                if shot_cost < math.inf:
-                    total = costs[sid] + math.ceil(shot_cost * COST_SCALE)
-                    if candidate is None or total < candidate[0]:
-                        if total <= accept:  # within tolerance of the lower bound: nothing can beat it by more
-                            return _outcome(sid, table, lattice, explored, time.perf_counter() - started,
-                                            path, total)
-                        candidate = (total, sid, path)
-        cell_i = clear.index(x, y)  # the same cell in the clearance and the flat-cost map
-        if cell_i >= 0 and clear_flags[cell_i]:
-            free = all_free
-        else:
-            free = free_primitives(m, x, y)
-            if not any(free):
+            fp[[ka.F_SHOT_RATIO, ka.F_SHOT_MAX]] = shots.ratio, shots.max_length
+            self.accept = math.floor(shots.lower_bound(start) * (1 + shots.tolerance) * COST_SCALE)
+        self.ip, self.fp, self.ctx = ip, fp, ctx
+        # Every generated state, by id: position [m], heading index, parent id, action (the
+        # primitive's index in the lattice's table, -1 for the start), integer cost.
+        capacity = 4096
+        self.xs, self.ys = np.empty(capacity), np.empty(capacity)
+        self.ms, self.parents, self.acts, self.costs = (np.empty(capacity, dtype=np.int64) for _ in range(4))
+        self.hf, self.hr, self.hid = (np.empty(capacity, dtype=np.int64) for _ in range(3))
+        # Best rank (integer cost, or length for paper_eq5) that reached each cell (and direction).
+        self.best = np.full(grid.size * D, _INF, dtype=np.int64)
+        self.free = np.zeros(A, dtype=np.uint8)
+        self.edges = np.zeros(A, dtype=np.int64)
+        self.t_end = np.zeros(A)
+        self.h_ask = np.zeros(A, dtype=np.int64)
+        self.px, self.py, self.mid = np.zeros(n_samples), np.zeros(n_samples), np.zeros(max(1, n_samples - 1))
+        self._seed(grid, start)
+
+    def _seed(self, grid, start) -> None:
+        """The start: state 0, the first entry of the open list."""
+        K, D = self.ip[ka.I_K], self.ip[ka.I_D]
+        self.xs[0], self.ys[0] = start[0], start[1]
+        self.ms[0], self.parents[0], self.acts[0], self.costs[0] = 0, -1, -1, 0
+        cell0 = grid.flat_cell_function()(start[0], start[1])
+        h0 = self._h(cell0 * K + int(self.layer_of[0]))
+        t0 = float(self.terrain.cost_at(np.array([start[0]]), np.array([start[1]]))[0]) if self.literal else 1.0
+        f0 = h0 if not self.literal else _scaled(t0, h0)
+        self.hf[0], self.hr[0], self.hid[0] = f0, 0, 0
+        self.best[cell0 * K * D] = 0
+        self.ctx[ka.N_STATES], self.ctx[ka.HEAP_N], self.ctx[ka.GENERATED] = 1, 1, 1
+        self.budget.generated += 1  # the start
+
+    def _h(self, index: int) -> int:
+        if self.h_of[index] == ka.UNKNOWN:
+            self.h_of[index] = self.ask(int(index))
+        return int(self.h_of[index])
+
+    def _sync(self) -> None:
+        """The budget's counts from the kernel's."""
+        self.budget.expansions = self.expansions0 + int(self.ctx[ka.EXPLORED])
+        self.budget.generated = self.generated0 + int(self.ctx[ka.GENERATED])
+
+    def run(self, started: float) -> SearchOutcome:
+        """Run the kernel, answering its events, to the level's outcome."""
+        ctx, budget, shots = self.ctx, self.budget, self.shots
+        self.candidate = None  # the best goal candidate from a shot: (total integer cost, state id, shot)
+        self.started = started
+        while True:
+            event = ka.run(ctx, self.ip, self.fp, self.xs, self.ys, self.ms, self.parents, self.acts, self.costs,
+                           self.hf, self.hr, self.hid, self.best, self.h_of, self.clear_flags, self.flat_costs,
+                           self.ends, self.rel, self.next_m, self.next_key, self.layer_of, self.slot_of,
+                           self.dir_of, self.length_int, self.lengths, self.factors, self.default_edges, self.free,
+                           self.edges, self.t_end, self.h_ask, self.px, self.py, self.mid, *self.rasters,
+                           self.packed_terrain)
+            self._sync()
+            if event == ka.EMPTY:
+                if self.candidate is not None:  # the lattice cannot reach the goal region, but a shot did
+                    return self._outcome(self.candidate[1], self.candidate[2], self.candidate[0])
+                raise NoPathFound(
+                    f"no path at resolution {self.lattice.level} after exploring {int(ctx[ka.EXPLORED])} states "
+                    f"(every reachable cell was searched)",
+                    explored_states=budget.expansions, generated_states=budget.generated)
+            if event == ka.GROW:
+                self._grow()
                 continue
-        t_flat = default_cost if flat is None else flat_costs[cell_i] if cell_i >= 0 else math.nan
-        if t_flat == default_cost:
-            edges = default_edges
-        elif t_flat == t_flat:  # not NaN: one cost all around
-            edges = edge_costs(t_flat)
-        else:
-            edges = [math.ceil(v * f * COST_SCALE) if math.isfinite(v) else None
-                     for v, f in zip(primitive_costs(m, x, y), factors)]
-        g_here = costs[sid]
-        rank_here = -neg_rank
-        ends_m, next_here, key_here = ends[m], next_m[m], next_key[m]
-        for a in range(A):
-            if not free[a] or edges[a] is None:
-                continue
-            ex = ends_m[a][0] + x
-            ey = ends_m[a][1] + y
-            mk = next_here[a]
-            cell = flat_cell(ex, ey)
-            g = g_here + edges[a]
-            if dir_here and dir_of[a] != dir_here:
-                g += cusp_int
-            rank = rank_here + length_int[a] if literal else g
-            key = cell * KD + key_here[a]
-            if rank >= best[key]:
-                continue
-            # Reached the other way round for at least a cusp less: that state can go on either way
-            # for no more than this one, so this one can never do better.
-            if prune and best[key ^ 1] + cusp_int <= rank:
-                continue
-            best[key] = rank
-            h_next = h_of[cell * K + layer_of[mk]]
-            if literal:
-                t_here = terrain.default_cost if flat is None else flat.cost(ex, ey)
-                if t_here != t_here:
-                    t_here = float(terrain.cost_at(np.array([ex]), np.array([ey]))[0])
-                f_next = rank + _scaled(t_here, h_next)
-            else:
-                f_next = g + h_next
-            xs.append(ex)
-            ys.append(ey)
-            ms.append(mk)
-            parents.append(sid)
-            acts.append(a)
-            costs.append(g)
-            budget.generated += 1
-            # Where the wavefront never arrived (h = inf) the state is still searched, after
-            # every state it did reach and cheapest first, not deepest first.
-            push(open_list, (f_next if f_next < _INF else _INF + rank, -rank, len(xs) - 1))
-    if candidate is not None:  # the lattice cannot reach the goal region, but a shot did
-        return _outcome(candidate[1], table, lattice, explored, time.perf_counter() - started,
-                        candidate[2], candidate[0])
-    raise NoPathFound(
-        f"no path at resolution {lattice.level} after exploring {explored} states "
-        f"(every reachable cell was searched)",
-        explored_states=budget.expansions, generated_states=budget.generated)
+            budget.check()
+            sid = int(ctx[ka.CUR])
+            if event == ka.GOAL:
+                done = self._at_goal(sid)
+                if done is not None:
+                    return done
+            elif event == ka.SHOT:
+                done = self._shoot(sid)
+                if done is not None:
+                    return done
+            elif event == ka.EXACT:
+                self._answer(sid)
+
+    def _state(self, sid: int):
+        """(x [m], y [m], heading [rad], direction of arrival) of a state."""
+        return (float(self.xs[sid]), float(self.ys[sid]), float(self.lattice.heading(int(self.ms[sid]))),
+                int(self.dir_of[self.acts[sid] + 1]))
+
+    def _at_goal(self, sid: int) -> SearchOutcome | None:
+        """The outcome when the state is in the goal region (its heading too), else None."""
+        x, y, theta, arrival = self._state(sid)
+        goal, shots, candidate = self.goal, self.shots, self.candidate
+        if goal.heading is not None and not goal.contains(x, y, theta):
+            return None
+        if shots is None:
+            return self._outcome(sid)
+        # In the goal region: one last shot to the goal point itself, then the best candidate.
+        path, shot_cost = shots.shoot(x, y, theta, arrival)
+        cost_here = int(self.costs[sid])
+        if shot_cost < math.inf:
+            # The lattice's own path completed to the goal point: a candidate like the others,
+            # all of which end there, so the cheapest wins.
+            total = cost_here + math.ceil(shot_cost * COST_SCALE)
+            if candidate is None or total < candidate[0]:
+                candidate = (total, sid, path)
+        elif candidate is None or candidate[0] > cost_here + math.hypot(x - goal.x, y - goal.y) * COST_SCALE:
+            # No shot from here: ending in the region saves at least the distance to the goal
+            # point, so a candidate dearer than that loses to the lattice's own path.
+            return self._outcome(sid)
+        return self._outcome(candidate[1], candidate[2], candidate[0])
+
+    def _shoot(self, sid: int) -> SearchOutcome | None:
+        """Shoot from a state: the outcome when the shot is within tolerance of the lower bound."""
+        x, y, theta, arrival = self._state(sid)
+        path, shot_cost = self.shots.shoot(x, y, theta, arrival)
+        self.ctx[ka.TRIED] = self.shots.tried
+        if shot_cost < math.inf:
+            total = int(self.costs[sid]) + math.ceil(shot_cost * COST_SCALE)
+            if self.candidate is None or total < self.candidate[0]:
+                if total <= self.accept:  # within tolerance of the lower bound: nothing can beat it by more
+                    return self._outcome(sid, path, total)
+                self.candidate = (total, sid, path)
+        return None
+
+    def _answer(self, sid: int) -> None:
+        """The exact tests the kernel asked for (``ctx[NEED_*]``), by the Python rules."""
+        ctx = self.ctx
+        x, y, m = float(self.xs[sid]), float(self.ys[sid]), int(self.ms[sid])
+        if ctx[ka.NEED_FREE]:
+            self.free[:] = self.free_primitives(m, x, y)
+        if ctx[ka.NEED_EDGES]:
+            self.edges[:] = [math.ceil(v * f * COST_SCALE) if math.isfinite(v) else -1
+                             for v, f in zip(self.primitive_costs(m, x, y), self.lattice.cost_factors)]
+        for i in range(int(ctx[ka.NEED_H])):
+            self._h(int(self.h_ask[i]))
+        if ctx[ka.NEED_T]:
+            for a in np.flatnonzero(np.isnan(self.t_end)):
+                ex = float(self.ends[m, a, 0]) + x
+                ey = float(self.ends[m, a, 1]) + y
+                self.t_end[a] = float(self.terrain.cost_at(np.array([ex]), np.array([ey]))[0])
+
+    def _grow(self) -> None:
+        """Twice the room for states and open-list entries."""
+        n, heap_n = int(self.ctx[ka.N_STATES]), int(self.ctx[ka.HEAP_N])
+        for name in ("xs", "ys", "ms", "parents", "acts", "costs"):
+            old = getattr(self, name)
+            if n + len(self.free) > len(old):
+                new = np.empty(2 * len(old), dtype=old.dtype)
+                new[:n] = old[:n]
+                setattr(self, name, new)
+        for name in ("hf", "hr", "hid"):
+            old = getattr(self, name)
+            if heap_n + len(self.free) > len(old):
+                new = np.empty(2 * len(old), dtype=old.dtype)
+                new[:heap_n] = old[:heap_n]
+                setattr(self, name, new)
+
+    def _outcome(self, goal_id: int, shot=None, total=None) -> SearchOutcome:
+        n = int(self.ctx[ka.N_STATES])
+        table = (self.xs[:n], self.ys[:n], self.ms[:n], self.parents[:n], self.acts[:n], self.costs[:n])
+        return _outcome(goal_id, table, self.lattice, int(self.ctx[ka.EXPLORED]), time.perf_counter() - self.started,
+                        shot, total)
 
 
 def _heuristic_table(heuristic: CostToGo, grid: CellGrid):
-    """The heuristic in integer cost units, indexed by cell * n_headings + heading layer: a
-    memoryview of a grid heuristic's values (what the inner loop indexes fastest), else a lookup
-    that asks the heuristic."""
+    """The heuristic in integer cost units, indexed by cell * n_headings + heading layer, and how to
+    ask for a value the table does not hold yet (None for a grid heuristic, whose table is whole;
+    a heuristic that is not a grid of the level's cells is asked once per (cell, layer), at the
+    cell's centre and the layer's heading, then kept)."""
     table = heuristic.as_grid()
     if table is not None and table[0] == grid:
         values = table[1]
-        return memoryview(np.where(np.isfinite(values), np.rint(values * COST_SCALE), _INF).astype(np.int64).ravel())
-    return _AskedByCell(heuristic, grid)
+        return np.where(np.isfinite(values), np.rint(values * COST_SCALE), _INF).astype(np.int64).ravel(), None
+    value = heuristic.value
 
-
-class _AskedByCell:
-    """A heuristic that is not a grid of the level's cells, read as the search reads one: asked
-    once per (cell, heading layer), at the cell's centre and the layer's heading, then kept."""
-
-    def __init__(self, heuristic: CostToGo, grid: CellGrid) -> None:
-        self._value, self._grid, self._known = heuristic.value, grid, {}
-
-    def __getitem__(self, index: int) -> int:
-        known = self._known.get(index)
-        if known is None:
-            grid = self._grid
-            cell, layer = divmod(index, grid.n_headings)
-            row, col = divmod(cell, grid.nx)
-            h = self._value(grid.origin[0] + (col + 0.5) * grid.dx, grid.origin[1] + (row + 0.5) * grid.dx,
-                            layer * 2 * math.pi / grid.n_headings)
-            known = self._known[index] = int(round(h * COST_SCALE)) if h < math.inf else _INF
-        return known
+    def ask(index: int) -> int:
+        cell, layer = divmod(index, grid.n_headings)
+        row, col = divmod(cell, grid.nx)
+        h = value(grid.origin[0] + (col + 0.5) * grid.dx, grid.origin[1] + (row + 0.5) * grid.dx,
+                  layer * 2 * math.pi / grid.n_headings)
+        return int(round(h * COST_SCALE)) if h < math.inf else _INF
+    return np.full(grid.size, ka.UNKNOWN, dtype=np.int64), ask
 
 
 def _junction_flags(directions: np.ndarray, shot) -> np.ndarray:
@@ -542,8 +573,7 @@ def _scaled(t: float, h: int) -> int:
 
 
 def _outcome(goal_id, table, lattice, explored, search_time, shot=None, total=None) -> SearchOutcome:
-    xs, ys, ms, parents, acts, costs = (np.frombuffer(a, dtype=np.float64 if a.typecode == "d" else np.int64)
-                                        for a in table)
+    xs, ys, ms, parents, acts, costs = table
     chain = []
     sid = goal_id
     while sid >= 0:
