@@ -55,6 +55,7 @@ from terrain_planner_msgs.msg import PlannerStatus, TerrainLayer
 from visualization_msgs.msg import MarkerArray
 
 from . import conversions as conv
+from .. import kernels
 from .actions import serve_actions
 from ..errors import InvalidInput, PlannerError, UnexpectedError, fmt_tuple
 from ..parameters import BY_NAME, PARAMETERS, MapOptions, Param, map_options_from_values, settings_from_values, \
@@ -218,6 +219,57 @@ class NodeInputs:
     versions: tuple
 
 
+def _kernel_cache_counts() -> tuple[int, int, list]:
+    """How many (kernel, argument types) pairs numba has loaded from its cache and compiled so far in
+    this process, and the cache directories: summed over the dispatchers of every kernel module
+    imported (a kernel another one calls compiles with it, and is loaded with it)."""
+    from numba.core.dispatcher import Dispatcher
+
+    seen, hits, misses, paths = set(), 0, 0, []
+    for name, module in list(sys.modules.items()):
+        if not name.startswith(kernels.__name__) or module is None:
+            continue
+        for value in list(vars(module).values()):
+            if isinstance(value, Dispatcher) and id(value) not in seen:
+                seen.add(id(value))
+                stats = value.stats
+                hits += sum(stats.cache_hits.values())
+                misses += sum(stats.cache_misses.values())
+                if stats.cache_path not in paths and (stats.cache_hits or stats.cache_misses):
+                    paths.append(stats.cache_path)
+    return hits, misses, paths
+
+
+def warm_up_kernels(logger) -> float:
+    """Compile or load the compiled kernels (:func:`..kernels.warm_up`) and log how long it took and
+    whether numba's cache served them.
+
+    Parameters
+    ----------
+    logger : rclpy logger
+
+    Returns
+    -------
+    float
+        Seconds it took [s].
+    """
+    hits, misses, _ = _kernel_cache_counts()
+    seconds = kernels.warm_up()
+    hits_after, misses_after, paths = _kernel_cache_counts()
+    loaded, compiled = hits_after - hits, misses_after - misses
+    where = ", ".join(paths) or "none"
+    if compiled and loaded:
+        how = f"{loaded} loaded from the cache and {compiled} compiled (cache: {where})"
+    elif compiled:
+        how = f"compiled, no usable cache yet ({compiled} kernels; cache: {where}; later starts load them)"
+    elif loaded:
+        how = f"from the cache ({where})"
+    else:
+        how = "already loaded in this process"
+    logger.info(f"compiled kernels loaded in {seconds:.2f} s, {how}")
+    return seconds
+
+
 #: The triggers of action requests (PlanRequest.trigger).
 ACTION_TRIGGERS = ("compute_path_to_pose", "compute_path_through_poses")
 
@@ -243,6 +295,12 @@ class PlannerNode(Node):
         The initial parameters (defaults, overrides or parameter file) do not
         make valid settings, e.g. an unknown heuristic, or ``nav2_actions:
         on`` without nav2_msgs.
+
+    Attributes
+    ----------
+    kernels_time : float
+        How long compiling or loading the compiled kernels took at start-up [s]: before the node
+        subscribes to anything, so no goal waits for the JIT.
     """
 
     def __init__(self, **kwargs) -> None:
@@ -256,6 +314,9 @@ class PlannerNode(Node):
         self._planner = Planner(self._settings)
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
+        # The JIT's cost is paid here, before any subscription or action server can hand in work,
+        # so the first goal plans as fast as the later ones.
+        self.kernels_time = warm_up_kernels(self.get_logger())
 
         # Inputs, guarded by self._cv.
         self._occupancy = None
