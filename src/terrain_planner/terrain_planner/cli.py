@@ -4,7 +4,10 @@
 object with ``--json``); it exits 0 when a path was found, 1 when planning
 failed and 2 when the scenario itself is invalid.  ``plan SCENARIO --route``
 drives through the scenario's ``goals`` as listed, ``--optimize-order`` in the
-cheapest order found (:mod:`.routes`), with the same exit codes.  ``reproduce`` runs the
+cheapest order found (:mod:`.routes`), with the same exit codes.  The compiled kernels are
+compiled or loaded once per process before the plan (:func:`.kernels.warm_up`): the summary
+says how long that took, the JSON has it as ``kernels_warm_up_s``, and ``planning_time_s`` leaves
+it out.  ``reproduce`` runs the
 paper's eight scenarios with every heuristic and writes a Markdown table beside
 the paper's figures and one PNG per run.
 
@@ -24,6 +27,7 @@ import math
 import sys
 from pathlib import Path
 
+from . import kernels
 from .errors import InvalidInput, PlannerError, UnexpectedError
 from .heuristics import HEURISTICS
 from .maps import one_line
@@ -94,8 +98,9 @@ def cmd_route(scenario: Scenario, args) -> int:
         else:
             print(f"invalid scenario: {message}", file=sys.stderr)
         return 2
-    route, error = None, None
+    route, error, warm_up = None, None, 0.0
     try:
+        warm_up = kernels.warm_up()
         route = plan_route(Planner(scenario.settings), scenario.world, scenario.start, scenario.goals,
                            optimize_order=args.optimize_order)
     except InvalidInput as exc:  # goals the scenario loader let through but a route refuses (too many)
@@ -108,7 +113,7 @@ def cmd_route(scenario: Scenario, args) -> int:
     except Exception as exc:  # noqa: BLE001 - reported with its type, exit 1, never a traceback
         error = UnexpectedError("planning the route", exc)
     if args.json:
-        print(json.dumps(route_json(route, scenario, error)))
+        print(json.dumps({**route_json(route, scenario, error), "kernels_warm_up_s": warm_up}))
         return 0 if route is not None else (2 if isinstance(error, InvalidInput) else 1)
     if route is None:
         print(f"{scenario.name}: route: {error.status}: {error}")
@@ -130,6 +135,7 @@ def cmd_route(scenario: Scenario, args) -> int:
               f"proposed {list(route.candidate_order)}: {planned(route.candidate_cost)}")
     if route.cusps:
         print(f"  {route.cusps} cusps")
+    print(f"  {_warm_up_line(warm_up)}")
     return 0
 
 
@@ -181,6 +187,12 @@ def _refuse(args, prefix: str, message, status: str = InvalidInput.status, code:
     return code
 
 
+def _warm_up_line(seconds: float) -> str:
+    """The summary's line on the compiled kernels' warm-up [s]."""
+    return (f"compiled kernels ready in {seconds:.2f} s before planning, not counted in it (the first run "
+            "after an install compiles and caches them)")
+
+
 def cmd_plan(args) -> int:
     try:
         scenario = _apply_overrides(load_scenario(args.scenario, args.max_map_cells), args)
@@ -195,8 +207,10 @@ def cmd_plan(args) -> int:
             print("invalid arguments: --plot draws one plan, not a route", file=sys.stderr)
             return 2
         return cmd_route(scenario, args)
-    result, error = None, None
+    result, error, warm_up = None, None, 0.0
     try:
+        # Once per process, before the plan's budget starts: planning_time leaves it out.
+        warm_up = kernels.warm_up()
         result = Planner(scenario.settings).plan(scenario.world, scenario.start, scenario.goal)
     except PlannerError as exc:
         error = exc
@@ -208,7 +222,7 @@ def cmd_plan(args) -> int:
         plot_plan(args.plot, scenario.world, scenario.start, scenario.goal, result, goal_half_width=half,
                   title=f"{scenario.name} ({scenario.settings.search_heuristic}, {scenario.settings.motion_model if not scenario.settings.paper_mode else 'paper'})")
     if args.json:
-        print(json.dumps(result_json(result, scenario, error)))
+        print(json.dumps({**result_json(result, scenario, error), "kernels_warm_up_s": warm_up}))
     elif result is None:
         print(f"{scenario.name}: {error.status}: {error}")
         if error.levels:
@@ -233,6 +247,7 @@ def cmd_plan(args) -> int:
               f"planning {result.planning_time * 1000:.1f} ms (heuristic {result.heuristic_time * 1000:.1f} ms, "
               f"search {result.search_time * 1000:.1f} ms)")
         print(f"  {describe_levels(result.levels)}")
+        print(f"  {_warm_up_line(warm_up)}")
         if args.plot:
             print(f"  picture: {args.plot}")
     return 0 if result is not None else 1
