@@ -23,6 +23,7 @@ import numpy as np
 import shapely
 
 from .grids import cell_indices
+from .kernels.geometry import costs_at_points, pack_rasters, pack_terrain, segments_blocked
 from .vehicle import Lattice
 from .world import World
 
@@ -67,6 +68,16 @@ class Collision:
         if self.footprint is not None:
             return self.footprint.blocked_paths(np.stack([starts, ends], axis=1))
         return self.world.blocked_polylines(np.stack([starts[:, :2], ends[:, :2]], axis=1))
+
+    def any_blocked(self, starts: np.ndarray, ends: np.ndarray) -> bool:
+        """Whether any of the motions of :meth:`blocked_pieces` is blocked: compiled for a point
+        robot among rasters (:func:`.kernels.geometry.segments_blocked`), else that method's."""
+        if self.footprint is None and self.world.obstacle_union is None:
+            rasters = pack_rasters(self.world)
+            return bool(segments_blocked(np.ascontiguousarray(starts[:, 0]), np.ascontiguousarray(starts[:, 1]),
+                                         np.ascontiguousarray(ends[:, 0]), np.ascontiguousarray(ends[:, 1]),
+                                         rasters.bounds, rasters.padded, rasters.geometry))
+        return bool(self.blocked_pieces(starts, ends).any())
 
     def primitives(self, lattice: Lattice, sweeps=None) -> Callable[[int, float, float], list]:
         """``free(m, x, y)``: whether each primitive of the lattice from the state (x [m], y [m],
@@ -127,8 +138,18 @@ class EdgeCost:
         t[inside] = self._flat_costs[row[inside] * flat.nx + col[inside]]
         varies = np.isnan(t)
         if varies.any():
-            t[varies] = self.terrain.cost_at(mid[varies, 0], mid[varies, 1])
+            t[varies] = self.costs_at(mid[varies, 0], mid[varies, 1])
         return float((t * lengths).sum())
+
+    def costs_at(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """:meth:`.terrain.TerrainModel.cost_at` of points [m], compiled
+        (:func:`.kernels.geometry.costs_at_points`); the few within 1e-8 m of a region's edge by
+        shapely."""
+        out = np.empty(len(xs))
+        if costs_at_points(np.ascontiguousarray(xs), np.ascontiguousarray(ys), out, *pack_terrain(self.terrain).arrays()):
+            unsure = np.isnan(out)
+            out[unsure] = self.terrain.cost_at(xs[unsure], ys[unsure])
+        return out
 
     def primitives(self, lattice: Lattice) -> Callable[[int, float, float], list]:
         """``costs(m, x, y)``: the terrain cost of each primitive of the lattice from a state

@@ -28,6 +28,7 @@ import math
 import numpy as np
 
 from .collision import Collision, EdgeCost
+from .kernels.geometry import pack_rasters, points_blocked
 from .steering import SteeringPath
 from .vehicle import MotionModel
 from .world import World
@@ -90,6 +91,8 @@ class ConnectionChecker:
         #: The collision rule and the edge cost, the search's own (:mod:`.collision`).
         self.collision = Collision(world, footprint)
         self.clear = self.collision.clear_map(self.reach)
+        self._clear_flags = np.frombuffer(self.clear.flags, dtype=np.uint8)
+        self._clear_grid = np.array([*self.clear.origin, self.clear.cell, self.clear.nx, self.clear.ny], dtype=float)
         # Clear within one piece: optimised paths run close to obstacles, where the reach-wide map
         # is marked but this one, with cells of one piece (at most ~0.1 m), still spares most pieces
         # the exact test.
@@ -118,18 +121,21 @@ class ConnectionChecker:
         """
         if connection.length < 4 * self.reach or not self.collision.points_refuse:
             return False
-        xmin, ymin, xmax, ymax = self.world.bounds
-        index, flags = self.clear.index, self.clear.flags
-        near_x, near_y = [], []
-        # A few dozen points: plain Python beats numpy's per-call cost here.
-        for x, y in connection.positions(self.reach):
-            if not (xmin <= x <= xmax and ymin <= y <= ymax):
-                return True
-            i = index(x, y)
-            if i < 0 or flags[i] != 1:
-                near_x.append(x)
-                near_y.append(y)
-        return bool(near_x) and bool(self.world.blocked_points(np.array(near_x), np.array(near_y)).any())
+        xy = np.array(connection.positions(self.reach))
+        return self._any_point_blocked(xy[:, 0], xy[:, 1])
+
+    def _any_point_blocked(self, xs: np.ndarray, ys: np.ndarray) -> bool:
+        """Whether a point [m] is outside the bounds, or outside the clear cells and in an obstacle
+        (compiled, :func:`.kernels.geometry.points_blocked`; shapely for obstacle polygons)."""
+        rasters = pack_rasters(self.world)
+        clear = self.clear
+        verdict = points_blocked(np.ascontiguousarray(xs), np.ascontiguousarray(ys), rasters.bounds,
+                                 self._clear_flags, self._clear_grid, rasters.padded, rasters.geometry,
+                                 self.world.obstacle_union is not None)
+        if verdict >= 0:
+            return bool(verdict)
+        near = ~clear.clear_at(xs, ys)
+        return bool(self.world.blocked_points(xs[near], ys[near]).any())
 
     def cost(self, poses: np.ndarray, length: float | None = None, directions: np.ndarray | None = None) -> float:
         """Terrain cost of the path through ``poses`` [normalised m], or inf when it collides.
@@ -159,13 +165,11 @@ class ConnectionChecker:
         # A cheap refusal first: points about one reach apart that fall in an obstacle.
         stride = max(1, int(self.reach / self.spacing))
         coarse = xy[::stride]
-        clear = self.clear.clear_at(coarse[:, 0], coarse[:, 1])
-        if self.collision.points_refuse and not clear.all() and \
-                world.blocked_points(coarse[~clear, 0], coarse[~clear, 1]).any():
+        if self.collision.points_refuse and self._any_point_blocked(coarse[:, 0], coarse[:, 1]):
             return math.inf
         clear = self.piece_clear.clear_at(xy[:, 0], xy[:, 1])
         near = ~(clear[:-1] | clear[1:])  # a piece with either end in a clear cell is free
-        if near.any() and self.collision.blocked_pieces(poses[:-1][near], poses[1:][near]).any():
+        if near.any() and self.collision.any_blocked(poses[:-1][near], poses[1:][near]):
             return math.inf
         lengths = piece_lengths(poses)
         if length is not None and lengths.sum() > 0:

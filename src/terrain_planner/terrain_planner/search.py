@@ -40,6 +40,11 @@ d_min the least distance to the goal so far, from states at most
 walled in must not turn the search into a shot per state), and always from
 the start.
 
+The loop runs compiled (:mod:`.kernels.astar`): it pops, tests and expands states on its own
+and returns to :class:`_KernelSearch` for what only Python decides exactly (a footprint's sweep,
+obstacle polygons, a point within 1e-8 m of a terrain region's edge, shots, the goal's heading,
+the budget's check every 2,048 states), then resumes where it stopped.
+
 Costs are kept as integers (micrometres, rounded up) so that equal-cost paths tie exactly
 and the order of exploration is reproducible.  Ties in f go to the deeper
 state (larger g), which makes the search run straight down an exact heuristic.
@@ -433,7 +438,7 @@ class _KernelSearch:
                            self.ends, self.rel, self.next_m, self.next_key, self.layer_of, self.slot_of,
                            self.dir_of, self.length_int, self.lengths, self.factors, self.default_edges, self.free,
                            self.edges, self.t_end, self.h_ask, self.px, self.py, self.mid, *self.rasters,
-                           self.packed_terrain)
+                           *self.packed_terrain)
             self._sync()
             if event == ka.EMPTY:
                 if self.candidate is not None:  # the lattice cannot reach the goal region, but a shot did

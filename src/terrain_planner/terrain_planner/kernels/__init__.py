@@ -23,6 +23,9 @@ import numba
 #: The one set of compile options: cached machine code; ``nogil`` lets a planning thread run
 #: beside the ROS executor; no ``fastmath``, so every float operation rounds as numpy's does.
 jit = numba.njit(cache=True, nogil=True)
+#: For a kernel called per point from another: numba passes every array as a struct of seven
+#: words, so a call with twenty arrays costs ~100 ns unless it is inlined into its caller.
+jit_inline = numba.njit(cache=True, nogil=True, inline="always")
 
 
 _lock = threading.RLock()

@@ -162,8 +162,14 @@ def _one_cost_edges(t, lengths, factors, edges):
 @jit
 def run(ctx, ip, fp, xs, ys, ms, parents, acts, costs, hf, hr, hid, best, h_of, clear_flags, flat_costs,
         ends, rel, next_m, next_key, layer_of, slot_of, dir_of, length_int, lengths, factors, default_edges,
-        free, edges, t_end, h_ask, px, py, mid, bounds, padded, raster_geometry, terrain):
-    """Run the search until it needs the caller (see the module docstring); returns the event."""
+        free, edges, t_end, h_ask, px, py, mid, bounds, padded, raster_geometry,
+        t_default, region_cost, region_box, region_rings, ring_vertices, vx, vy, bucket, bucket_start,
+        bucket_regions, grids32, grids64, geometry32, geometry64, min_cost32, min_cost64):
+    """Run the search until it needs the caller (see the module docstring); returns the event.
+
+    The terrain arrives as :meth:`.geometry.PackedTerrain.arrays`, one argument each: numba types
+    loose arrays in its compiled dispatcher, a tuple of them in Python (~0.5 ms a call).
+    """
     K, D, A = ip[I_K], ip[I_D], ip[I_A]
     KD = K * D
     literal = ip[I_LITERAL] != 0
@@ -258,7 +264,9 @@ def run(ctx, ip, fp, xs, ys, ms, parents, acts, costs, hf, hr, hid, best, h_of, 
                         # The midpoint of each chord, from the absolute samples (as numpy rounds them).
                         mx = 0.5 * ((rel[m, a, j + 1, 0] + x) + (rel[m, a, j, 0] + x))
                         my = 0.5 * ((rel[m, a, j + 1, 1] + y) + (rel[m, a, j, 1] + y))
-                        mid[j] = cost_at_point(mx, my, *terrain)
+                        mid[j] = cost_at_point(mx, my, t_default, region_cost, region_box, region_rings,
+                                                ring_vertices, vx, vy, bucket, bucket_start, bucket_regions,
+                                                grids32, grids64, geometry32, geometry64, min_cost32, min_cost64)
                         if mid[j] != mid[j]:
                             exact = False
                             break
@@ -289,7 +297,9 @@ def run(ctx, ip, fp, xs, ys, ms, parents, acts, costs, hf, hr, hid, best, h_of, 
                         ci = _clear_index(ex, ey, fp, ip)
                         t_end[a] = flat_costs[ci] if ci >= 0 else math.nan
                         if t_end[a] != t_end[a] and ip[I_COST]:
-                            t_end[a] = cost_at_point(ex, ey, *terrain)
+                            t_end[a] = cost_at_point(ex, ey, t_default, region_cost, region_box, region_rings, ring_vertices,
+                                                   vx, vy, bucket, bucket_start, bucket_regions, grids32, grids64,
+                                                   geometry32, geometry64, min_cost32, min_cost64)
                         if t_end[a] != t_end[a]:
                             ctx[NEED_T] = 1
             if asked or ctx[NEED_T]:

@@ -20,16 +20,14 @@ import weakref
 from dataclasses import dataclass
 
 import numpy as np
-from numba import types
-from numba.typed import List
 
-from . import jit
+from . import jit, jit_inline
 
 #: A point nearer than this to a region's ring [m] is left to the exact (shapely) test.
 EDGE_EPS = 1e-8
 
 # Columns of a raster's geometry row.
-_OX, _OY, _RES, _W, _H = range(5)
+_OX, _OY, _RES, _W, _H, _OFFSET = range(6)
 
 
 @dataclass(frozen=True)
@@ -40,15 +38,16 @@ class PackedRasters:
     ----------
     bounds : numpy.ndarray
         (4,) xmin, ymin, xmax, ymax [m].
-    padded : numba.typed.List
-        Per raster, its values with a one-cell border holding the outside value, as uint8
-        (``Raster._padded``).
+    padded : numpy.ndarray
+        Every raster's values with a one-cell border holding the outside value
+        (``Raster._padded``), as uint8, row-major, one after the other (a view when there is one).
     geometry : numpy.ndarray
-        (R, 5) origin x [m], origin y [m], cell [m], width, height [cells] of each raster.
+        (R, 6) origin x [m], origin y [m], cell [m], width, height [cells] and offset in ``padded``
+        of each raster.
     """
 
     bounds: np.ndarray
-    padded: List
+    padded: np.ndarray
     geometry: np.ndarray
 
 
@@ -56,14 +55,10 @@ def pack_rasters(world) -> PackedRasters:
     """The blocked rasters of a :class:`.world.World` (views, no copies), kept with the world."""
     packed = world.derived.get("kernels.rasters")
     if packed is None:
-        padded = List.empty_list(_UINT8_2D)
-        rows = []
-        for raster in world.rasters:
-            padded.append(np.ascontiguousarray(raster._padded).view(np.uint8))
-            g = raster.geometry
-            rows.append((g.origin[0], g.origin[1], g.resolution, g.width, g.height))
-        packed = world.derived["kernels.rasters"] = PackedRasters(
-            np.asarray(world.bounds, dtype=np.float64), padded, np.array(rows, dtype=np.float64).reshape(-1, 5))
+        padded, rows = _concatenated([np.ascontiguousarray(r._padded).view(np.uint8) for r in world.rasters],
+                                     [r.geometry for r in world.rasters], np.uint8)
+        packed = world.derived["kernels.rasters"] = PackedRasters(np.asarray(world.bounds, dtype=np.float64),
+                                                                  padded, rows)
     return packed
 
 
@@ -90,10 +85,11 @@ class PackedTerrain:
         (5,) origin x, origin y [m], cell [m], columns, rows of the region index.
     bucket_start, bucket_regions : numpy.ndarray
         Regions whose box meets bucket b: ``bucket_regions[bucket_start[b]:bucket_start[b + 1]]``.
-    grids32, grids64 : numba.typed.List
-        The cost grids' raw values, by dtype.
+    grids32, grids64 : numpy.ndarray
+        The cost grids' raw values, by dtype, row-major one after the other (a view when there is
+        one of a dtype).
     geometry32, geometry64 : numpy.ndarray
-        (G, 5) origin x, origin y [m], cell [m], width, height of each grid.
+        (G, 6) origin x, origin y [m], cell [m], width, height and offset of each grid.
     min_cost32, min_cost64 : numpy.ndarray
         (1,) the raw cost that normalises to 1, in each dtype (a float32 grid divides in
         float32, as numpy does).
@@ -109,8 +105,8 @@ class PackedTerrain:
     bucket: np.ndarray
     bucket_start: np.ndarray
     bucket_regions: np.ndarray
-    grids32: List
-    grids64: List
+    grids32: np.ndarray
+    grids64: np.ndarray
     geometry32: np.ndarray
     geometry64: np.ndarray
     min_cost32: np.ndarray
@@ -123,7 +119,6 @@ class PackedTerrain:
                 self.grids64, self.geometry32, self.geometry64, self.min_cost32, self.min_cost64)
 
 
-_UINT8_2D = types.Array(types.uint8, 2, "C")
 _PACKED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
@@ -148,28 +143,30 @@ def _pack(terrain) -> PackedTerrain:
     xy = np.concatenate(rings) if rings else np.zeros((0, 2))
     boxes = shapely.bounds(terrain._polygons).reshape(-1, 4).astype(np.float64)
     bucket, bucket_start, bucket_regions = _bucket_index(boxes)
-    grids32, grids64 = List.empty_list(_FLOAT32_2D), List.empty_list(_FLOAT64_2D)
-    geometry32, geometry64 = [], []
+    by_dtype = {np.float32: ([], []), np.float64: ([], [])}
     for values, grid in zip(terrain._values, terrain.cost_grids):
-        g = grid.geometry
-        row = (g.origin[0], g.origin[1], g.resolution, g.width, g.height)
-        if values.dtype == np.float32:
-            grids32.append(np.ascontiguousarray(values))
-            geometry32.append(row)
-        else:
-            grids64.append(np.ascontiguousarray(values, dtype=np.float64))
-            geometry64.append(row)
+        dtype = np.float32 if values.dtype == np.float32 else np.float64
+        by_dtype[dtype][0].append(np.ascontiguousarray(values, dtype=dtype))
+        by_dtype[dtype][1].append(grid.geometry)
+    grids32, geometry32 = _concatenated(*by_dtype[np.float32], np.float32)
+    grids64, geometry64 = _concatenated(*by_dtype[np.float64], np.float64)
     return PackedTerrain(
         float(terrain.default_cost), np.asarray(terrain._costs, dtype=np.float64), boxes,
         np.array(region_rings, dtype=np.int64), np.array(starts, dtype=np.int64),
         np.ascontiguousarray(xy[:, 0]), np.ascontiguousarray(xy[:, 1]), bucket, bucket_start, bucket_regions,
-        grids32, grids64, np.array(geometry32, dtype=np.float64).reshape(-1, 5),
-        np.array(geometry64, dtype=np.float64).reshape(-1, 5),
+        grids32, grids64, geometry32, geometry64,
         np.array([terrain.min_cost], dtype=np.float32), np.array([terrain.min_cost], dtype=np.float64))
 
 
-_FLOAT32_2D = types.Array(types.float32, 2, "C")
-_FLOAT64_2D = types.Array(types.float64, 2, "C")
+def _concatenated(arrays, geometries, dtype):
+    """Arrays one after the other (the array itself when there is one), and (n, 6) rows of each
+    one's origin x, origin y, cell, width, height and offset."""
+    offsets = np.cumsum([0] + [a.size for a in arrays])[:-1]
+    rows = np.array([(g.origin[0], g.origin[1], g.resolution, g.width, g.height, o)
+                     for g, o in zip(geometries, offsets)], dtype=np.float64).reshape(-1, 6)
+    if len(arrays) == 1:
+        return arrays[0].reshape(-1), rows
+    return (np.concatenate([a.reshape(-1) for a in arrays]) if arrays else np.zeros(0, dtype=dtype)), rows
 
 
 def _bucket_index(boxes: np.ndarray):
@@ -200,17 +197,17 @@ def _bucket_index(boxes: np.ndarray):
     return np.array([x0, y0, cell, nx, ny]), np.cumsum(start), owners[order]
 
 
-@jit
+@jit_inline
 def polyline_blocked(px, py, n, bounds, padded, geometry):
     """Whether the polyline through ``px[:n]``, ``py[:n]`` [m] leaves the bounds or touches a true
     cell of any raster (the rule of :meth:`.world.World.blocked_polylines` without polygons)."""
     for j in range(n):
         if not (px[j] >= bounds[0] and px[j] <= bounds[2] and py[j] >= bounds[1] and py[j] <= bounds[3]):
             return True
-    for r in range(len(padded)):
-        grid = padded[r]
+    for r in range(geometry.shape[0]):
         ox, oy, res = geometry[r, _OX], geometry[r, _OY], geometry[r, _RES]
-        w, h = int(geometry[r, _W]), int(geometry[r, _H])
+        w, h, offset = int(geometry[r, _W]), int(geometry[r, _H]), int(geometry[r, _OFFSET])
+        stride = w + 2
         prev_c = -1
         prev_r = -1
         for j in range(n):
@@ -218,9 +215,9 @@ def polyline_blocked(px, py, n, bounds, padded, geometry):
             rw = math.floor((py[j] - oy) / res) + 1
             c = 0 if c < 0 else (w + 1 if c > w + 1 else c)
             rw = 0 if rw < 0 else (h + 1 if rw > h + 1 else rw)
-            if grid[rw, c]:
+            if padded[offset + rw * stride + c]:
                 return True
-            if j > 0 and (grid[prev_r, c] or grid[rw, prev_c]):
+            if j > 0 and (padded[offset + prev_r * stride + c] or padded[offset + rw * stride + prev_c]):
                 return True
             prev_c = c
             prev_r = rw
@@ -231,15 +228,23 @@ def polyline_blocked(px, py, n, bounds, padded, geometry):
 def _ring_side(x, y, vx, vy, lo, hi):
     """+1 inside the closed ring ``lo:hi``, 0 outside, -1 within EDGE_EPS of it."""
     inside = False
-    eps2 = EDGE_EPS * EDGE_EPS
+    eps = EDGE_EPS
     for i in range(lo, hi - 1):
         ax, ay, bx, by = vx[i], vy[i], vx[i + 1], vy[i + 1]
+        # Most edges are decided by their box: not beside the point, or wholly right of it.
+        if (ay > y + eps and by > y + eps) or (ay < y - eps and by < y - eps):
+            continue
+        if ax < x - eps and bx < x - eps:
+            continue
+        if ax > x + eps and bx > x + eps and (ay > y) != (by > y):
+            inside = not inside
+            continue
         ex, ey = bx - ax, by - ay
         len2 = ex * ex + ey * ey
         t = ((x - ax) * ex + (y - ay) * ey) / len2 if len2 > 0 else 0.0
         t = 0.0 if t < 0 else (1.0 if t > 1 else t)
         dx, dy = x - (ax + t * ex), y - (ay + t * ey)
-        if dx * dx + dy * dy <= eps2:
+        if dx * dx + dy * dy <= eps * eps:
             return -1
         if (ay > y) != (by > y) and x < ax + (y - ay) * ex / ey:
             inside = not inside
@@ -267,10 +272,10 @@ def _grid_cost(x, y, values, geometry, i, min_cost):
     r = math.floor((y - geometry[i, _OY]) / geometry[i, _RES])
     if c < 0 or r < 0 or c >= int(geometry[i, _W]) or r >= int(geometry[i, _H]):
         return -1.0
-    return float(values[r, c] / min_cost[0])
+    return float(values[int(geometry[i, _OFFSET]) + r * int(geometry[i, _W]) + c] / min_cost[0])
 
 
-@jit
+@jit_inline
 def cost_at_point(x, y, default_cost, region_cost, region_box, region_rings, ring_vertices, vx, vy, bucket,
                   bucket_start, bucket_regions, grids32, grids64, geometry32, geometry64, min_cost32, min_cost64):
     """Normalised terrain cost at a point (inf where impassable), NaN when a region's edge is
@@ -292,8 +297,66 @@ def cost_at_point(x, y, default_cost, region_cost, region_box, region_rings, rin
                     return math.nan
                 if covers:
                     best = region_cost[n]
-    for i in range(len(grids32)):
-        best = max(best, _grid_cost(x, y, grids32[i], geometry32, i, min_cost32))
-    for i in range(len(grids64)):
-        best = max(best, _grid_cost(x, y, grids64[i], geometry64, i, min_cost64))
+    for i in range(geometry32.shape[0]):
+        best = max(best, _grid_cost(x, y, grids32, geometry32, i, min_cost32))
+    for i in range(geometry64.shape[0]):
+        best = max(best, _grid_cost(x, y, grids64, geometry64, i, min_cost64))
     return default_cost if best < 0 else best
+
+
+@jit
+def costs_at_points(xs, ys, out, default_cost, region_cost, region_box, region_rings, ring_vertices, vx, vy,
+                    bucket, bucket_start, bucket_regions, grids32, grids64, geometry32, geometry64, min_cost32,
+                    min_cost64):
+    """:func:`cost_at_point` of each point into ``out``; returns how many are NaN (ask shapely)."""
+    unsure = 0
+    for i in range(len(xs)):
+        out[i] = cost_at_point(xs[i], ys[i], default_cost, region_cost, region_box, region_rings, ring_vertices,
+                               vx, vy, bucket, bucket_start, bucket_regions, grids32, grids64, geometry32,
+                               geometry64, min_cost32, min_cost64)
+        if out[i] != out[i]:
+            unsure += 1
+    return unsure
+
+
+@jit
+def segments_blocked(x0, y0, x1, y1, bounds, padded, geometry):
+    """Whether any segment (x0, y0)-(x1, y1) [m], each at most one raster cell long, leaves the
+    bounds or touches a true raster cell (:func:`polyline_blocked` of each)."""
+    px = np.empty(2)
+    py = np.empty(2)
+    for i in range(len(x0)):
+        px[0], py[0], px[1], py[1] = x0[i], y0[i], x1[i], y1[i]
+        if polyline_blocked(px, py, 2, bounds, padded, geometry):
+            return True
+    return False
+
+
+@jit
+def points_blocked(xs, ys, bounds, clear_flags, clear_grid, padded, geometry, polygons):
+    """Whether a point [m] leaves the bounds or, outside the clear cells of ``clear_grid``
+    (origin x, origin y, cell [m], columns, rows), lies in a true raster cell: 1 yes, 0 no, -1
+    when a point outside the clear cells must also be tested against obstacle ``polygons`` (by
+    shapely; the rule of :meth:`.world.World.blocked_points`)."""
+    unsure = False
+    cnx, cny = int(clear_grid[3]), int(clear_grid[4])
+    for i in range(len(xs)):
+        x, y = xs[i], ys[i]
+        if not (x >= bounds[0] and x <= bounds[2] and y >= bounds[1] and y <= bounds[3]):
+            return 1
+        col = math.floor((x - clear_grid[0]) / clear_grid[2])
+        row = math.floor((y - clear_grid[1]) / clear_grid[2])
+        if 0 <= col < cnx and 0 <= row < cny and clear_flags[row * cnx + col] == 1:
+            continue
+        for r in range(geometry.shape[0]):
+            res = geometry[r, _RES]
+            w, h = int(geometry[r, _W]), int(geometry[r, _H])
+            c = math.floor((x - geometry[r, _OX]) / res) + 1
+            rw = math.floor((y - geometry[r, _OY]) / res) + 1
+            c = 0 if c < 0 else (w + 1 if c > w + 1 else c)
+            rw = 0 if rw < 0 else (h + 1 if rw > h + 1 else rw)
+            if padded[int(geometry[r, _OFFSET]) + rw * (w + 2) + c]:
+                return 1
+        if polygons:
+            unsure = True
+    return -1 if unsure else 0
