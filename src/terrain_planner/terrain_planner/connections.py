@@ -28,10 +28,13 @@ import math
 import numpy as np
 
 from .collision import Collision, EdgeCost
-from .kernels.geometry import pack_rasters, points_blocked
+from .kernels.geometry import pack_rasters, pack_terrain, path_cost, points_blocked
 from .steering import SteeringPath
 from .vehicle import MotionModel
 from .world import World
+
+
+_NO_DIRECTIONS = np.zeros(0, dtype=np.int64)
 
 
 def piece_lengths(poses: np.ndarray) -> np.ndarray:
@@ -101,6 +104,17 @@ class ConnectionChecker:
             check()
         # Where one cost holds all around a cell (the search's flat-cost map), no point test is needed.
         self.edge_cost = EdgeCost(world, self.reach, check)
+        self._compiled = None
+        if footprint is None and world.obstacle_union is None:
+            # A point robot among rasters: the whole of cost() in one kernel call.
+            rasters, flat = pack_rasters(world), self.edge_cost.flat
+            grid = lambda m: np.array([*m.origin, m.cell, m.nx, m.ny], dtype=float)  # noqa: E731
+            self._compiled = (
+                rasters.bounds, self._clear_flags, self._clear_grid,
+                np.frombuffer(self.piece_clear.flags, dtype=np.uint8), grid(self.piece_clear), rasters.padded,
+                rasters.geometry, np.zeros(0) if flat is None else np.frombuffer(flat.costs, dtype=np.float64),
+                np.zeros(5) if flat is None else grid(flat), self.edge_cost.uniform, self.edge_cost.default,
+                *pack_terrain(world.terrain).arrays()[1:])
         #: Connections asked about, and how many were free [count].
         self.checked = 0
         self.free = 0
@@ -158,6 +172,13 @@ class ConnectionChecker:
         if len(poses) < 2:
             self.free += 1
             return 0.0
+        if self._compiled is not None:
+            total = path_cost(np.ascontiguousarray(poses, dtype=np.float64), math.nan if length is None else length,
+                              _NO_DIRECTIONS if directions is None else np.ascontiguousarray(directions, dtype=np.int64),
+                              self._reverse_factor, self._cusp, max(1, int(self.reach / self.spacing)), *self._compiled)
+            if total == total:  # else a midpoint on a region's edge: the rules below, shapely's test
+                self.free += total < math.inf
+                return total
         xy = poses[:, :2]
         world = self.world
         if not world.inside_bounds(xy[:, 0], xy[:, 1]).all():

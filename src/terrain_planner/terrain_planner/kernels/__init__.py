@@ -6,19 +6,88 @@ terrain tests, the wavefront).  What a kernel cannot decide exactly (a footprint
 obstacle polygon, a point within 1e-8 m of a terrain region's edge) it hands back to the Python
 code that decided everything before, so compiled and exact answers never differ.
 
-Compilation.  :func:`jit` compiles with ``cache=True``: the machine code is written beside the
-source (``__pycache__``), or, where the install tree is read-only, to numba's user-wide cache
-(``~/.cache/numba`` on Linux), or to ``NUMBA_CACHE_DIR`` when that is set.  A process loads the
-cached code at the first call; :func:`warm_up` makes that call on a tiny world, so that a node
-pays it when it starts, not on its first goal.
+Compilation.  :func:`jit` compiles with ``cache=True`` into one directory per version of these
+sources (:func:`cache_directory`): ``kernels/__pycache__/numba-<hash>/`` beside the source, or,
+where the install tree is read-only, ``$XDG_CACHE_HOME`` (``~/.cache``)
+``/terrain_planner/numba-<hash>/``, or ``$NUMBA_CACHE_DIR/terrain_planner/numba-<hash>/`` when
+that is set.  The hash covers every kernel source file and numba's version: numba itself checks
+only the file of the function it loads, so a kernel inlined from a changed file would otherwise
+come back stale (seen here: a segmentation fault).  A process loads the cached code at the first
+call; :func:`warm_up` makes that call on tiny worlds, so that a node pays it when it starts, not
+on its first goal.
 """
 
 from __future__ import annotations
 
+import hashlib
+import os
 import threading
 import time
+from pathlib import Path
 
 import numba
+from numba.core import caching
+
+_HERE = Path(__file__).resolve().parent
+
+
+def _source_hash() -> str:
+    digest = hashlib.sha256(numba.__version__.encode())
+    for path in sorted(_HERE.glob("*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def cache_directory() -> Path:
+    """Where the compiled kernels are kept (module docstring): a directory per source version [path]."""
+    name = f"numba-{_SOURCE_HASH}"
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return Path(os.environ["NUMBA_CACHE_DIR"]) / "terrain_planner" / name
+    in_tree = _HERE / "__pycache__"
+    try:
+        in_tree.mkdir(exist_ok=True)
+        if os.access(in_tree, os.W_OK):
+            return in_tree / name
+    except OSError:
+        pass
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "terrain_planner" / name
+
+
+class _KernelCacheLocator(caching._CacheLocator):
+    """numba's cache locator for this package's kernels: :func:`cache_directory`, stamped with the
+    hash of all their sources."""
+
+    def __init__(self, py_func, py_file) -> None:
+        self._lineno = py_func.__code__.co_firstlineno
+        self._cache_path = str(_CACHE_DIRECTORY)
+
+    def get_cache_path(self) -> str:
+        return self._cache_path
+
+    def get_source_stamp(self) -> str:
+        return _SOURCE_HASH
+
+    def get_disambiguator(self) -> str:
+        return str(self._lineno)
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        if Path(py_file).resolve().parent != _HERE:
+            return None  # another package's function: numba's own locators
+        self = cls(py_func, py_file)
+        try:
+            self.ensure_cache_path()
+        except OSError:
+            return None
+        return self
+
+
+_SOURCE_HASH = _source_hash()
+_CACHE_DIRECTORY = cache_directory()
+# numba >= 0.62 names it CacheImpl, older versions _CacheImpl; either holds the locators it tries.
+_LOCATORS = (getattr(caching, "CacheImpl", None) or caching._CacheImpl)._locator_classes
+if _KernelCacheLocator not in _LOCATORS:
+    _LOCATORS.insert(0, _KernelCacheLocator)
 
 #: The one set of compile options: cached machine code; ``nogil`` lets a planning thread run
 #: beside the ROS executor; no ``fastmath``, so every float operation rounds as numpy's does.
@@ -26,6 +95,16 @@ jit = numba.njit(cache=True, nogil=True)
 #: For a kernel called per point from another: numba passes every array as a struct of seven
 #: words, so a call with twenty arrays costs ~100 ns unless it is inlined into its caller.
 jit_inline = numba.njit(cache=True, nogil=True, inline="always")
+
+
+def _prune_stale_caches() -> None:
+    """Remove the cache directories of other versions of the kernels beside this one (an upgrade
+    leaves its predecessor's behind); one in use elsewhere only costs that process a compile."""
+    import shutil
+
+    for stale in _CACHE_DIRECTORY.parent.glob("numba-*"):
+        if stale != _CACHE_DIRECTORY and stale.is_dir():
+            shutil.rmtree(stale, ignore_errors=True)
 
 
 _lock = threading.RLock()
@@ -51,6 +130,7 @@ def warm_up() -> float:
                     from .warm import plan_tiny_worlds
 
                     plan_tiny_worlds()
+                    _prune_stale_caches()
                 except BaseException:
                     _warm.clear()
                     raise

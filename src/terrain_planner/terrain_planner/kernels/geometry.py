@@ -360,3 +360,109 @@ def points_blocked(xs, ys, bounds, clear_flags, clear_grid, padded, geometry, po
         if polygons:
             unsure = True
     return -1 if unsure else 0
+
+
+@jit
+def pairwise_sum(a, lo, n):
+    """numpy's sum of ``a[lo:lo + n]`` for a contiguous float64 array: its pairwise summation
+    (blocks of 128, eight accumulators), so that a compiled total rounds as ``ndarray.sum``."""
+    if n < 8:
+        res = 0.0
+        for i in range(lo, lo + n):
+            res += a[i]
+        return res
+    if n <= 128:
+        r = np.empty(8)
+        for j in range(8):
+            r[j] = a[lo + j]
+        i = 8
+        while i < n - (n % 8):
+            for j in range(8):
+                r[j] += a[lo + i + j]
+            i += 8
+        res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+        while i < n:
+            res += a[lo + i]
+            i += 1
+        return res
+    n2 = n // 2
+    n2 -= n2 % 8
+    return pairwise_sum(a, lo, n2) + pairwise_sum(a, lo + n2, n - n2)
+
+
+@jit
+def _clear(x, y, flags, grid):
+    col = math.floor((x - grid[0]) / grid[2])
+    row = math.floor((y - grid[1]) / grid[2])
+    return 0 <= col < int(grid[3]) and 0 <= row < int(grid[4]) and flags[row * int(grid[3]) + col] == 1
+
+
+@jit
+def path_cost(poses, length, directions, reverse_factor, cusp, stride, bounds, clear_flags, clear_grid,
+              piece_flags, piece_grid, padded, raster_geometry, flat_costs, flat_grid, uniform, default_cost,
+              region_cost,
+              region_box, region_rings, ring_vertices, vx, vy, bucket, bucket_start, bucket_regions, grids32,
+              grids64, geometry32, geometry64, min_cost32, min_cost64):
+    """Cost of the path through (M >= 2, 3) ``poses`` [normalised m], inf when it collides, for a
+    point robot among rasters: :meth:`.connections.ConnectionChecker.cost` step for step (a coarse
+    look at every ``stride``-th sample, then the pieces near an obstacle, then length x the cost
+    at each chord's midpoint).  ``length`` NaN: no exact length to scale to; ``directions`` empty:
+    forward throughout.  NaN when a midpoint lies within EDGE_EPS of a terrain region's edge."""
+    m = poses.shape[0]
+    for i in range(m):
+        x, y = poses[i, 0], poses[i, 1]
+        if not (x >= bounds[0] and x <= bounds[2] and y >= bounds[1] and y <= bounds[3]):
+            return math.inf
+    px = np.empty(2)
+    py = np.empty(2)
+    for i in range(0, m, stride):
+        px[0], py[0] = poses[i, 0], poses[i, 1]
+        if not _clear(px[0], py[0], clear_flags, clear_grid) and polyline_blocked(px, py, 1, bounds, padded,
+                                                                                  raster_geometry):
+            return math.inf
+    clear_prev = _clear(poses[0, 0], poses[0, 1], piece_flags, piece_grid)
+    for i in range(m - 1):
+        clear_next = _clear(poses[i + 1, 0], poses[i + 1, 1], piece_flags, piece_grid)
+        if not (clear_prev or clear_next):
+            px[0], py[0], px[1], py[1] = poses[i, 0], poses[i, 1], poses[i + 1, 0], poses[i + 1, 1]
+            if polyline_blocked(px, py, 2, bounds, padded, raster_geometry):
+                return math.inf
+        clear_prev = clear_next
+    lengths = np.empty(m - 1)
+    for i in range(m - 1):
+        chord = np.hypot(poses[i + 1, 0] - poses[i, 0], poses[i + 1, 1] - poses[i, 1])
+        half = 0.5 * abs(poses[i + 1, 2] - poses[i, 2])
+        lengths[i] = chord * half / np.sin(half) if half > 1e-9 else chord
+    if length == length:
+        total = pairwise_sum(lengths, 0, m - 1)
+        if total > 0:
+            scale = length / total
+            for i in range(m - 1):
+                lengths[i] *= scale
+    extra = 0.0
+    if len(directions):
+        changes = 0
+        for i in range(m - 1):
+            if directions[i] < 0:
+                lengths[i] = lengths[i] * reverse_factor
+            if i > 0 and directions[i] != directions[i - 1]:
+                changes += 1
+        extra = cusp * changes
+    if uniform:
+        return pairwise_sum(lengths, 0, m - 1) * default_cost + extra
+    for i in range(m - 1):
+        mx = 0.5 * (poses[i, 0] + poses[i + 1, 0])
+        my = 0.5 * (poses[i, 1] + poses[i + 1, 1])
+        t = math.nan
+        col = math.floor((mx - flat_grid[0]) / flat_grid[2])
+        row = math.floor((my - flat_grid[1]) / flat_grid[2])
+        if 0 <= col < int(flat_grid[3]) and 0 <= row < int(flat_grid[4]):
+            t = flat_costs[row * int(flat_grid[3]) + col]
+        if t != t:
+            t = cost_at_point(mx, my, default_cost, region_cost, region_box, region_rings, ring_vertices, vx, vy,
+                              bucket, bucket_start, bucket_regions, grids32, grids64, geometry32, geometry64,
+                              min_cost32, min_cost64)
+            if t != t:
+                return math.nan
+        lengths[i] = t * lengths[i]
+    return pairwise_sum(lengths, 0, m - 1) + extra

@@ -25,7 +25,7 @@ _FOOTPRINT = ((-0.1, -0.15), (0.45, -0.15), (0.45, 0.15), (-0.1, 0.15))
 
 
 def plan_tiny_worlds() -> None:
-    """Plan on a 6 x 6 m world in each way the kernels are called (about 0.1 s once compiled)."""
+    """Plan on a 6 x 6 m world in each way the kernels are called (about 0.2 s once compiled)."""
     geometry = GridGeometry(60, 60, 0.1, (0.0, 0.0))
     occupancy = np.zeros((60, 60), dtype=np.int8)
     occupancy[20:40, 28:32] = 100
@@ -37,6 +37,8 @@ def plan_tiny_worlds() -> None:
     base = PlannerSettings(max_planning_time=30.0, max_resolution=2)
     settings = [base, dataclasses.replace(base, paper_mode=True), dataclasses.replace(base, cost_model="paper_eq5"),
                 dataclasses.replace(base, motion_model="reeds_shepp", vehicle=VehicleParams(footprint=_FOOTPRINT))]
-    for world in worlds:
-        for s in settings:
-            Planner(s).plan(world, (0.8, 0.8, 0.0), (5.2, 5.2))
+    # Each kernel's argument types come from the world and the settings together: a map and
+    # polygons, the point robot and the footprint, the integral and the paper's cost.
+    for world, s in ((worlds[0], settings[0]), (worlds[0], settings[2]), (worlds[1], settings[1]),
+                     (worlds[1], settings[3])):
+        Planner(s).plan(world, (0.8, 0.8, 0.0), (5.2, 5.2))
