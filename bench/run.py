@@ -3,9 +3,12 @@
 Each case runs once to warm up, then ``--runs`` times; the table and
 bench/results/latest.{json,md} give median / fastest / slowest total planning
 time (conversion included for map cases), the parts of the median run, and the
-process's peak memory.  On a shared machine other work only ever adds time, so
-the fastest run is the best estimate of what the code costs, and the targets
-(``TARGETS``) are judged on it; the median shows how noisy the runs were, and
+process's peak memory.  Rows run in subprocesses time the kernels' compilation
+with a cold numba cache, their loading from a warm one and a fresh process's
+first plan against its second; the scale table (bench/scale.py) plans map sides
+of 50 to 400 m, one process each.  On a shared machine other work only ever adds
+time, so the fastest run is the best estimate of what the code costs, and the
+targets (``TARGETS``) are judged on it; the median shows how noisy the runs were, and
 the machine's load average at the start and the end is recorded beside them.
 """
 
@@ -20,6 +23,7 @@ import resource
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -27,7 +31,8 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 import quality  # noqa: E402
-from worlds import field_100m, maze_50m, world_from  # noqa: E402
+import scale  # noqa: E402
+from worlds import field_100m, field_200m, maze_50m, world_from  # noqa: E402
 
 from terrain_planner.maps import mask_cost_grid  # noqa: E402
 from terrain_planner.planner import Planner  # noqa: E402
@@ -75,6 +80,13 @@ def _heuristic_target(r):
     return r["total_min_s"], ok
 
 
+def _ge(key, limit, unit="", scale=1.0):
+    """A target ``row[key] >= limit``; measured and limit shown in ``unit`` (value * scale)."""
+    def judge(r):
+        return r[key] * scale, r[key] >= limit
+    return judge, f">= {limit * scale:,.0f} {unit}".rstrip(), unit
+
+
 def _open_target(rows):
     dubins = rows.get(("exp1_open", "dubins"))
     dijkstra = rows.get(("exp1_open", "none"))
@@ -102,7 +114,16 @@ TARGETS = [
     ("no regression: field_100m warm replan <= 1.3 x 0.22 s", "field_100m_warm_replan", _le("total_min_s", 0.286)),
     ("no regression: maze_50m <= 1.3 x 1.55 s", "maze_50m", _le("total_min_s", 2.015)),
     ("no regression: peak memory at i = 4 <= 321 MB", "field_100m_i4_only", _le("peak_rss_mb_i4", 321.0, "MB")),
+    # Issue 19.
+    ("field_200m (16M cells), messages to path", "field_200m", _le("total_min_s", 0.5)),
+    ("the search >= 1,000,000 expansions a second, field_100m", "field_100m",
+     _ge("expansions_per_s", 1e6, "states/s")),
+    ("a fresh process's first plan <= 1.5 x its second (field_100m, after the warm-up)",
+     "kernels_first_plan_field_100m", _le("first_to_second", 1.5, "x")),
 ]
+
+#: Issue 19: the scale table's 200 m map (field_200m's world, planned in its own process) [MB].
+SCALE_PEAK_TARGET = (200.0, 500.0)
 
 #: Issue 13, relative targets (label, case, base case, key, limit): case[key] <= limit x base[key].
 RATIO_TARGETS = [
@@ -147,11 +168,32 @@ def judge_targets(rows) -> list[dict]:
     return out
 
 
+def expansions_per_s(result) -> float:
+    """States explored per second of search [1/s], at the levels that found a path: their search
+    time is measured (a level that fails records its states but no search time)."""
+    found = [lv for lv in result.levels if lv["found"]]
+    return sum(lv["explored"] for lv in found) / max(sum(lv["search_time"] for lv in found), 1e-9)
+
+
+def scale_targets(rows) -> list[dict]:
+    """The scale table's peak-memory target (``SCALE_PEAK_TARGET``), when its size ran."""
+    side, limit = SCALE_PEAK_TARGET
+    r = next((r for r in rows if r["side_m"] == side), None)
+    if r is None:
+        return []
+    label = f"peak memory, the {side:g} m field (16M cells), one process"
+    if "skipped" in r:
+        return [{"target": label, "case": "scale", "limit": f"<= {limit:g} MB", "measured": r["skipped"],
+                 "unit": "", "met": False}]
+    return [{"target": label, "case": "scale", "limit": f"<= {limit:g} MB", "measured": round(r["peak_rss_mb"], 1),
+             "unit": "MB", "met": bool(r["peak_rss_mb"] <= limit)}]
+
+
 def row(name, heuristic, result, convert_s, total_s):
     return {"scenario": name, "heuristic": heuristic, "convert_s": convert_s,
             "heuristic_s": result.heuristic_time, "search_s": result.search_time, "total_s": total_s,
             "explored_states": result.explored_states, "generated_states": result.generated_states,
-            "expansions_per_s": result.explored_states / max(result.search_time, 1e-9),
+            "expansions_per_s": expansions_per_s(result), "optimize_s": result.optimize_time,
             "length_m": result.length, "cost": result.cost, "resolution": result.resolution}
 
 
@@ -354,12 +396,77 @@ def peak_memory_i4(name="field_100m_i4_only", footprint=False, motion_model="dub
                     resolution=4, peak_rss_mb_i4=float(rss))
 
 
+#: A fresh process: import the kernels, compile (cold cache) or load (warm) them; seconds of each.
+KERNELS_CHILD = (
+    "import json, time\n"
+    "started = time.perf_counter()\n"
+    "from terrain_planner import kernels\n"
+    "imported = time.perf_counter() - started\n"
+    "print(json.dumps({'import_s': imported, 'warm_up_s': kernels.warm_up()}))\n")
+
+
+def kernel_rows(only: str | None) -> list[dict]:
+    """``kernels_compile_cold``: a process with an empty ``NUMBA_CACHE_DIR`` compiles every kernel
+    (:func:`terrain_planner.kernels.warm_up`); ``kernels_load_warm``: a second process loads them from
+    that directory; ``kernels_first_plan_field_100m``: a fresh process warms up as the node does at
+    start, then plans field_100m from its messages twice, a new World and Planner each time (the
+    first against the second: what the JIT and first-use costs leave for the first goal)."""
+    rows = []
+    wanted = lambda name: not only or only in name  # noqa: E731
+    with tempfile.TemporaryDirectory(prefix="bench_numba_cache_") as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        for name in ("kernels_compile_cold", "kernels_load_warm"):
+            if not wanted(name) and not (name == "kernels_compile_cold" and wanted("kernels_load_warm")):
+                continue
+            started = time.perf_counter()
+            done = subprocess.run([sys.executable, "-c", KERNELS_CHILD], capture_output=True, text=True,
+                                  timeout=900, env=env)
+            if done.returncode != 0:
+                raise RuntimeError(f"{name}: {done.stderr[-2000:]}")
+            got = json.loads(done.stdout.strip().splitlines()[-1])
+            files = sum(1 for _ in Path(cache).rglob("*.nbc"))
+            if wanted(name):   # the warm row needs the cold one first; it is shown only when asked for
+                rows.append(part_row(name, got["warm_up_s"], import_s=got["import_s"],
+                                     process_s=time.perf_counter() - started, cache_files=files))
+    if wanted("kernels_first_plan_field_100m"):
+        done = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--child", "first_plan"],
+                              capture_output=True, text=True, timeout=900)
+        if done.returncode != 0:
+            raise RuntimeError(f"kernels_first_plan_field_100m: {done.stderr[-2000:]}")
+        got = json.loads(done.stdout.strip().splitlines()[-1])
+        first, second = got["runs"]
+        rows.append({**first, "scenario": "kernels_first_plan_field_100m", "warm_up_s": got["warm_up_s"],
+                     "first_s": first["total_s"], "second_s": second["total_s"],
+                     "first_to_second": first["total_s"] / second["total_s"], "second_run": second})
+    for r in rows:
+        r.update(runs=1, total_min_s=r["total_s"], total_max_s=r["total_s"], peak_rss_mb=0.0)
+        extra = (f"first {r['first_s']:.3f} s, second {r['second_s']:.3f} s: {r['first_to_second']:.2f} x "
+                 f"(warm-up {r['warm_up_s']:.2f} s before them)" if "first_s" in r else
+                 f"{r['total_s']:.2f} s (import {r['import_s']:.2f} s, whole process {r['process_s']:.2f} s, "
+                 f"{r['cache_files']} cached files)")
+        print(f"{r['scenario']}: {extra}", flush=True)
+    return rows
+
+
+def first_plan_child() -> dict:
+    """In the fresh process of ``kernels_first_plan_field_100m``: the warm-up, then two cold plans."""
+    from terrain_planner import kernels
+
+    warm_up = kernels.warm_up()
+    case = map_case("field_100m", field_100m, PlannerSettings(max_planning_time=60.0, max_resolution=6))
+    return {"warm_up_s": warm_up, "runs": [case(), case()]}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--only", metavar="TEXT",
                         help="run only the cases whose name contains TEXT (the results files then hold only those)")
+    parser.add_argument("--child", choices=("first_plan",), help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.child == "first_plan":
+        print(json.dumps(first_plan_child()))
+        return 0
     load_start = os.getloadavg()
     print(f"load average at the start: {load_start[0]:.2f} {load_start[1]:.2f} {load_start[2]:.2f} "
           f"(1, 5, 15 min) on {os.cpu_count()} CPUs", flush=True)
@@ -372,7 +479,8 @@ def main() -> int:
               ("field_100m_warm_replan", "dubins", map_case("field_100m_warm_replan", field_100m, big, warm=True)),
               ("field_100m_footprint", "dubins", map_case("field_100m_footprint", field_100m, big_footprint)),
               ("field_100m_reeds_shepp", "dubins", map_case("field_100m_reeds_shepp", field_100m, big_reverse)),
-              ("maze_50m", "dubins", map_case("maze_50m", maze_50m, big))]
+              ("maze_50m", "dubins", map_case("maze_50m", maze_50m, big)),
+              ("field_200m", "dubins", map_case("field_200m", field_200m, big))]
     cases += [(p.stem + "_from_msg", "dubins", scenario_map_case(p, p.stem + "_from_msg")) for p in SCENARIOS
               if load_scenario(p).world.occupancy is not None]
     cases += [("convert_occupancy_1M", "-", convert_case()), ("terrain_50_polygons", "-", terrain_case()),
@@ -388,6 +496,7 @@ def main() -> int:
             print(f"{name} (footprint: {footprint}, {motion_model}): peak RSS {r['peak_rss_mb_i4']:.0f} MB, "
                   f"{r['total_s']:.2f} s, explored {r['explored_states']}", flush=True)
             r.update(runs=1, total_min_s=r["total_s"], total_max_s=r["total_s"], peak_rss_mb=0.0)
+    rows += kernel_rows(args.only)
     for name, heuristic, case in cases:
         rows.append(timed(case, args.runs))
         r = rows[-1]
@@ -411,6 +520,12 @@ def main() -> int:
         print("\ncontinuous curvature against the Dubins-optimised path:", flush=True)
         extra["curvature"], found, extra["sigma_sweep"] = quality.curvature_rows(args.runs)
         extra_targets += found
+    if not args.only or "scale" in args.only:
+        print(f"\nscale: map sides {', '.join(f'{v:g}' for v in scale.SIDES)} m at {scale.RESOLUTION} m, "
+              "one process each:", flush=True)
+        extra["scale"] = scale.scale_rows(args.runs)
+        scale.plot(extra["scale"], HERE / "results" / "scale.png")
+        extra_targets += scale_targets(extra["scale"])
     try:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
                                 cwd=HERE).stdout.strip()
@@ -452,6 +567,10 @@ def main() -> int:
                   f"{'' if q['reference_m'] is None else format(q['reference_m'], '.2f')} | "
                   f"{'' if q['gap'] is None else format(100 * q['gap'], '+.2f') + ' %'} | {q['cpu_s']:.3f} |"
                   for q in extra["quality"]]
+    if "scale" in extra:
+        lines += ["", f"Scale: the terrain field at {scale.RESOLUTION} m, one process per size (fastest of {args.runs} "
+                  "cold plans; peak resident memory of that process; bench/results/scale.png):", ""]
+        lines += scale.markdown(extra["scale"])
     if "curvature" in extra:
         lines += ["", "Continuous curvature (TXT-1 sigma_max) against the Dubins-optimised path:", "",
                   "| case | Dubins m | CC m | longer by | time ratio | CC | max dkappa 1/m per sample |",

@@ -49,6 +49,59 @@ def field_100m(seed: int = 2026, as_grid: bool = False):
     return occ, geometry, terrain, (3.0, 3.0, 0.0), (97.0, 97.0)
 
 
+def terrain_field(side: float, res: float = 0.05, seed: int = 2019):
+    """A ``side`` x ``side`` m field at ``res`` m: scattered obstacles and terrain polygons, at the
+    density of ``field_100m`` whatever the size, and two walls across it with one gap each (near the
+    top in the first, near the bottom in the second), so the path winds.  Built with numpy slices
+    (a quarter of a second for 64M cells).
+
+    Parameters
+    ----------
+    side : float
+        Length of the square's side [m].
+    res : float
+        Cell size [m].
+    seed : int
+
+    Returns
+    -------
+    tuple
+        (occupancy values (n, n) int8, GridGeometry, TerrainModel, start, goal), n = side / res.
+    """
+    rng = np.random.default_rng(seed)
+    n = int(round(side / res))
+    cells = lambda metres: int(round(metres / res))  # noqa: E731
+    geometry = GridGeometry(n, n, res, (0.0, 0.0))
+    occ = np.zeros((n, n), dtype=np.int8)
+    area = (side / 100.0) ** 2                   # in field_100m's: 40 obstacles, 30 patches each
+    for _ in range(int(40 * area)):
+        x, y = rng.uniform(2.5, side - 2.5, 2)
+        w, h = rng.uniform(0.5, 3.0, 2)
+        occ[cells(y):cells(y + h), cells(x):cells(x + w)] = 100
+    thick, gap = cells(0.5), cells(6.0)
+    for fraction, gap_at in ((1 / 3, 0.85), (2 / 3, 0.15)):
+        x, y = cells(side * fraction), cells(side * gap_at)
+        occ[:, x:x + thick] = 100
+        occ[y - gap // 2:y + gap // 2, x:x + thick] = 0
+    corner = cells(6.0)                          # start and goal corners clear
+    occ[:corner, :corner] = 0
+    occ[-corner:, -corner:] = 0
+    regions = []
+    for k in range(int(30 * area)):
+        cx, cy = rng.uniform(5, side - 5, 2)
+        r = rng.uniform(2, 6)
+        angles = np.sort(rng.uniform(0, 2 * np.pi, 7))
+        radii = r * rng.uniform(0.6, 1.0, 7)
+        poly = Polygon(np.column_stack([cx + radii * np.cos(angles), cy + radii * np.sin(angles)]))
+        regions.append(TerrainRegion(poly, float(rng.uniform(1.5, 5.0)), f"patch {k}"))
+    return occ, geometry, TerrainModel(regions), (3.0, 3.0, 0.0), (side - 3.0, side - 3.0)
+
+
+def field_200m():
+    """200 x 200 m at 0.05 m (16M cells): :func:`terrain_field`, the world of issue 19's 16M-cell row."""
+    return terrain_field(200.0)
+
+
 def maze_50m(seed: int = 7, corridor: float = 1.3, wall: float = 0.3):
     """50 x 50 m at 0.05 m: a grid maze of ``corridor`` wide passages between ``wall`` thick walls [m]."""
     rng = np.random.default_rng(seed)
