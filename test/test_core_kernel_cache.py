@@ -1,5 +1,6 @@
-"""A read-only install tree plans, and numba caches the compiled kernels in the user's cache
-directory instead of beside the source (issue 19, item 3; docs/setup.md, "Compiled kernels").
+"""A read-only install tree plans, and the compiled kernels are cached in the user's cache
+directory instead of beside the source (issue 19, item 3; ``kernels.cache_directory``;
+docs/setup.md, "Compiled kernels").
 
 One subprocess: a copy of the package made read-only, HOME pointing into a fresh temporary
 directory (so the kernels are compiled cold: this test takes as long as one compilation), and
@@ -49,6 +50,7 @@ def _without_root_overrides() -> None:
 
 
 def test_a_read_only_install_plans_and_caches_its_kernels_in_the_users_cache():
+    """~/.cache/terrain_planner/numba-<hash of the kernel sources>/, nothing in the tree."""
     base = Path(tempfile.mkdtemp(prefix="tp_readonly_"))
     site, home = base / "site", base / "home"
     copy = site / "terrain_planner"
@@ -68,8 +70,7 @@ def test_a_read_only_install_plans_and_caches_its_kernels_in_the_users_cache():
         assert not [p for p in copy.rglob("*") if p.suffix in (".nbi", ".nbc")], "wrote into the read-only tree"
         cached = list(home.rglob("*.nbi"))
         assert cached, f"no numba cache under {home}: {sorted(str(p) for p in home.rglob('*'))[:20]}"
-        # numba's user-wide cache: ~/.cache/numba/<source directory name>_<hash of its path>/
-        assert all(p.parent.parent == home / ".cache" / "numba" and p.parent.name.startswith("kernels_")
+        assert all(p.parent.parent == home / ".cache" / "terrain_planner" and p.parent.name.startswith("numba-")
                    for p in cached), cached
     finally:
         if site.exists():
