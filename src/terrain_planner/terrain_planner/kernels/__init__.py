@@ -12,7 +12,8 @@ where the install tree is read-only, ``$XDG_CACHE_HOME`` (``~/.cache``)
 ``/terrain_planner/numba-<hash>/``, or ``$NUMBA_CACHE_DIR/terrain_planner/numba-<hash>/`` when
 that is set.  The hash covers every kernel source file and numba's version: numba itself checks
 only the file of the function it loads, so a kernel inlined from a changed file would otherwise
-come back stale (seen here: a segmentation fault).  A process loads the cached code at the first
+come back stale.  (No kernel recurses: numba's cache cannot reload a recursive function; one
+that did segfaulted here on its second process.)  A process loads the cached code at the first
 call; :func:`warm_up` makes that call on tiny worlds, so that a node pays it when it starts, not
 on its first goal.
 """

@@ -363,31 +363,62 @@ def points_blocked(xs, ys, bounds, clear_flags, clear_grid, padded, geometry, po
 
 
 @jit
-def pairwise_sum(a, lo, n):
-    """numpy's sum of ``a[lo:lo + n]`` for a contiguous float64 array: its pairwise summation
-    (blocks of 128, eight accumulators), so that a compiled total rounds as ``ndarray.sum``."""
+def _block_sum(a, lo, n):
+    """numpy's pairwise sum of a block of n <= 128 values."""
     if n < 8:
         res = 0.0
         for i in range(lo, lo + n):
             res += a[i]
         return res
-    if n <= 128:
-        r = np.empty(8)
+    r = np.empty(8)
+    for j in range(8):
+        r[j] = a[lo + j]
+    i = 8
+    while i < n - (n % 8):
         for j in range(8):
-            r[j] = a[lo + j]
-        i = 8
-        while i < n - (n % 8):
-            for j in range(8):
-                r[j] += a[lo + i + j]
-            i += 8
-        res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
-        while i < n:
-            res += a[lo + i]
-            i += 1
-        return res
-    n2 = n // 2
-    n2 -= n2 % 8
-    return pairwise_sum(a, lo, n2) + pairwise_sum(a, lo + n2, n - n2)
+            r[j] += a[lo + i + j]
+        i += 8
+    res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return res
+
+
+@jit
+def pairwise_sum(a, lo, n):
+    """numpy's sum of ``a[lo:lo + n]`` for a contiguous float64 array: its pairwise summation
+    (blocks of 128, eight accumulators, halves cut at a multiple of 8), so that a compiled total
+    rounds as ``ndarray.sum``.  Its recursion runs on an explicit stack: numba's cache cannot
+    reload a recursive function (it segfaulted here)."""
+    if n <= 128:
+        return _block_sum(a, lo, n)
+    starts = np.empty(128, dtype=np.int64)
+    sizes = np.empty(128, dtype=np.int64)
+    split = np.zeros(128, dtype=np.bool_)
+    values = np.empty(128)
+    top, count = 0, 0
+    starts[0], sizes[0] = lo, n
+    while top >= 0:
+        size = sizes[top]
+        if size <= 128:
+            values[count] = _block_sum(a, starts[top], size)
+            count += 1
+            top -= 1
+        elif not split[top]:
+            split[top] = True
+            half = size // 2
+            half -= half % 8
+            first = starts[top]
+            # The right half below the left, so that the left is summed first.
+            starts[top + 1], sizes[top + 1], split[top + 1] = first + half, size - half, False
+            starts[top + 2], sizes[top + 2], split[top + 2] = first, half, False
+            top += 2
+        else:  # both halves summed: left + right, as numpy adds them
+            values[count - 2] = values[count - 2] + values[count - 1]
+            count -= 1
+            top -= 1
+    return values[0]
 
 
 @jit

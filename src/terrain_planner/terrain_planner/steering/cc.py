@@ -82,6 +82,7 @@ import numpy as np
 from scipy.special import fresnel
 
 from ..errors import InvalidInput, NoPathFound, fmt_tuple
+from ..kernels.sampling import sample_segments
 from ._geometry import (TWO_PI as _TWO_PI, Samples, check_number, check_point, check_pose,
                         check_positive, mod2pi, wrap_angle)
 
@@ -354,47 +355,11 @@ class CCPath:
         segs = self.segments
         if not segs:
             return np.array([self.start], dtype=float), np.zeros(1)
-        counts = np.array([max(1, math.ceil(seg.length / spacing)) for seg in segs])
-        offsets = np.concatenate(([0], np.cumsum(counts)))
-        poses = np.empty((offsets[-1] + 1, 3))
-        kappa = np.empty(offsets[-1] + 1)
-        poses[offsets] = junctions
-        kappa[offsets[:-1]] = [seg.kappa_start for seg in segs]
-        kappa[-1] = segs[-1].kappa_end
-        inner = counts - 1
-        if inner.sum():
-            # interior samples of every segment at once: segment index j, piece k
-            j = np.repeat(np.arange(len(segs)), inner)
-            k = np.arange(inner.sum()) - np.repeat(np.cumsum(inner) - inner, inner) + 1
-            k0 = np.array([seg.kappa_start for seg in segs])
-            sg = np.array([seg.sharpness for seg in segs])
-            step = np.array([seg.length for seg in segs]) / counts
-            x0, y0, th0 = np.array(junctions[:-1]).T
-            sj = k * step[j]
-            turn = sj * (k0[j] + 0.5 * sg[j] * sj)          # heading change from the start
-            # arcs and straights: chord s sinc(half) along the mean heading
-            half = 0.5 * turn
-            chord = sj * np.sinc(half / np.pi)
-            lx, ly = chord * np.cos(half), chord * np.sin(half)
-            clo = sg[j] != 0.0
-            if clo.any():
-                jc, sc = j[clo], sj[clo]
-                a = k0[jc] / sg[jc]
-                scale = np.sqrt(np.pi / np.abs(sg[jc]))
-                f1s, f1c = fresnel((sc + a) / scale)
-                f0s, f0c = fresnel(a / scale)
-                dx = scale * (f1c - f0c)
-                dy = np.copysign(scale, sg[jc]) * (f1s - f0s)
-                phi = -0.5 * sg[jc] * a * a
-                lx[clo] = np.cos(phi) * dx - np.sin(phi) * dy
-                ly[clo] = np.sin(phi) * dx + np.cos(phi) * dy
-            c, n = np.cos(th0[j]), np.sin(th0[j])
-            out = offsets[j] + k
-            poses[out, 0] = x0[j] + c * lx - n * ly
-            poses[out, 1] = y0[j] + n * lx + c * ly
-            poses[out, 2] = th0[j] + turn
-            kappa[out] = k0[j] + sg[j] * sj
-        return poses, kappa
+        # Compiled (numpy's arithmetic, scipy's Fresnel integrals): a rebuild samples thousands.
+        return sample_segments(np.array(junctions, dtype=float), np.array([seg.length for seg in segs]),
+                               np.array([seg.kappa_start for seg in segs], dtype=float),
+                               np.array([seg.sharpness for seg in segs], dtype=float), float(segs[-1].kappa_end),
+                               float(spacing))
 
 
 # --------------------------------------------------------------------------- CC turns
