@@ -20,11 +20,12 @@ action moves at most one cell along each axis, and costs at least one step),
 so it is admissible and consistent on the lattice.  ``none`` is zero
 everywhere (the Dijkstra baseline).
 
-The wavefront is Dijkstra's algorithm run as a vectorised bucket queue (Dial's):
-every move costs at least one step (costs are normalised to >= 1), so with
-buckets one step wide every node in the lowest bucket is final, and the whole
-bucket is expanded together in one numpy pass.  The budget is checked between
-passes.
+The wavefront is Dijkstra's algorithm run as a bucket queue (Dial's), compiled
+(:mod:`.kernels.wavefront`): every move costs at least one step (costs are
+normalised to >= 1), so with buckets just under one step wide every node in the
+lowest bucket is final.  The kernel looks each move's bounds and wall test up
+itself, keeps only the queue's frontier beside the distances, and returns to
+Python every few milliseconds for the budget's check.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from typing import Callable, Protocol, runtime_checkable
 import numpy as np
 
 from .errors import InvalidInput
+from .kernels import wavefront as kw
 from .space import CellGrid, GoalRegion
 from .vehicle import ACTIONS, Lattice, arc_points
 from .world import World
@@ -268,7 +270,7 @@ def wavefront(grid: CellGrid, t: np.ndarray, goal_nodes: np.ndarray, moves, step
     step : float
         Length of one move [m]; also the smallest move cost.
     check_budget : callable, optional
-        Called between passes; raises to stop.
+        Called before the search and every few milliseconds of it; raises to stop.
     edges : tuple of numpy.ndarray, optional
         ``(free, index)``: :func:`edge_free` of the moves' displacements and,
         (M, K), which displacement each move has; moves not free are skipped.
@@ -280,81 +282,59 @@ def wavefront(grid: CellGrid, t: np.ndarray, goal_nodes: np.ndarray, moves, step
     -------
     numpy.ndarray
         (ny, nx, K) costs [normalised m], +inf where unreachable.
+
+    Raises
+    ------
+    InvalidInput
+        Factors that are not one number >= 1 per move, goal nodes outside the grid, cell costs
+        or edges of another shape than the grid's, or a grid of more than 2**23 - 1 cells a side.
     """
     K, nx, ny = grid.n_headings, grid.nx, grid.ny
-    from_heading, move_di, move_dj = moves
+    from_heading, move_di, move_dj = (np.ascontiguousarray(a, dtype=np.int64) for a in moves)
     factor = np.ones(from_heading.shape[0]) if factors is None else np.asarray(factors, dtype=float)
     if factor.shape != (from_heading.shape[0],) or not (factor >= 1).all():
         raise InvalidInput(f"wavefront factors must be one number >= 1 per move, got {factors!r}")
-    t_flat = t.ravel()
-    # Per displacement, which cells a move may reach from its predecessor (inside the grid, not
-    # across a wall), and per move the predecessor's cell offset: one lookup each in the loop.
+    if not (nx <= kw.SIDE_MAX and ny <= kw.SIDE_MAX and K <= kw.K_MASK):  # the queue packs them in 64 bits
+        raise InvalidInput(f"wavefront grid too large: {nx} x {ny} cells, {K} headings "
+                           f"(at most {kw.SIDE_MAX} cells a side and {kw.K_MASK} headings)")
+    seeds = np.unique(np.asarray(goal_nodes, dtype=np.int64))
+    if seeds.size and (seeds[0] < 0 or seeds[-1] >= grid.size):
+        raise InvalidInput(f"wavefront goal nodes must lie in [0, {grid.size}), got {seeds[0]} .. {seeds[-1]}")
+    if np.shape(t) != (ny, nx):  # the kernel reads without bounds checks
+        raise InvalidInput(f"wavefront cell costs must be ({ny}, {nx}) for this grid, got {np.shape(t)}")
+    t_flat = np.ascontiguousarray(t, dtype=np.float64).ravel()
+    # Which displacement each move has, as move_edges numbers them: the row of edges[0] it reads.
     pairs = np.stack([move_di.ravel(), move_dj.ravel()], axis=1)
-    displacements, index = np.unique(pairs, axis=0, return_inverse=True)  # as move_edges numbers them
-    index = index.reshape(move_di.shape)
+    _, index = np.unique(pairs, axis=0, return_inverse=True)
+    index = np.ascontiguousarray(index.reshape(move_di.shape), dtype=np.int64)
     if edges is not None:
         assert np.array_equal(edges[1], index), "edges were made for other moves"
-    cells = np.arange(nx * ny)
-    col, row = cells % nx, cells // nx
-    reachable = np.empty((len(displacements), nx * ny), dtype=bool)
-    for d, (di, dj) in enumerate(displacements):
-        ux, uy = col - di, row - dj
-        ok = (ux >= 0) & (ux < nx) & (uy >= 0) & (uy < ny)
-        if edges is not None:
-            inside = np.flatnonzero(ok)
-            ok[inside] = edges[0][d, uy[inside] * nx + ux[inside]]
-        reachable[d] = ok
-    offset = move_dj * nx + move_di  # (M, K) cell index of the node minus that of its predecessor
+        free = np.ascontiguousarray(edges[0], dtype=bool)
+        if free.shape != (index.max(initial=-1) + 1, nx * ny):
+            raise InvalidInput(f"wavefront edges must be ({index.max(initial=-1) + 1}, {nx * ny}): one row per "
+                               f"displacement, one column per cell; got {free.shape}")
+    else:
+        free = np.zeros((0, 0), dtype=bool)
     dist = np.full(grid.size, np.inf)
-    final = np.zeros(grid.size, dtype=bool)
-    owner = np.zeros(grid.size, dtype=np.int32)  # scratch for removing duplicate nodes
-    seeds = np.unique(goal_nodes)
     dist[seeds] = 0.0
     # Dial's bucket queue: every move costs >= step, so bucket b holds distances in
     # [b w, (b + 1) w) with w just under one step, and the lowest bucket is final.
     width = step * (1 - 1e-9)
-    buckets: dict[int, list] = {0: [(seeds, np.zeros(len(seeds)))]}
-    while buckets:
-        if check_budget is not None:
+    # The dearest finite move, step * factor * (t + t) / 2 at most, sizes the bucket window.
+    longest = step * float(factor.max(initial=1.0)) * float(np.max(t_flat, where=np.isfinite(t_flat), initial=1.0))
+    ctx, heads, place, link, queued = kw.new_queue(seeds, dist, nx, K, kw.window_length(longest, width),
+                                                   max(kw.MIN_POOL, grid.size // 64), kw.CHECK_EVERY_NODES)
+    if check_budget is not None:
+        check_budget()
+    while True:
+        event = kw.run(ctx, heads, place, link, queued, dist, t_flat, nx, ny, K, from_heading, move_di, move_dj,
+                       factor, free, index, edges is not None, float(step), width)
+        if event == kw.DONE:
+            return dist.reshape(ny, nx, K)
+        if event == kw.GROW:
+            place, link, queued = kw.grow(ctx, place, link, queued)
+        elif check_budget is not None:
             check_budget()
-        entries = buckets.pop(min(buckets))
-        nodes = np.concatenate([n for n, _ in entries])
-        nodes_dist = np.concatenate([d for _, d in entries])
-        nodes = nodes[(nodes_dist <= dist[nodes]) & ~final[nodes]]
-        order = np.arange(len(nodes), dtype=np.int32)
-        owner[nodes] = order
-        nodes = nodes[owner[nodes] == order]  # one entry per node, no sort
-        if not nodes.size:
-            continue
-        final[nodes] = True
-        k = nodes % K
-        cell = nodes // K
-        base = dist[nodes]
-        t_here = t_flat[cell]
-        pushed, pushed_dist = [], []
-        for m in range(from_heading.shape[0]):
-            ok = np.flatnonzero(reachable[index[m, k], cell])
-            km = k[ok]
-            ucell = cell[ok] - offset[m, km]
-            u = ucell * K + from_heading[m, km]
-            nd = base[ok] + step * factor[m] * 0.5 * (t_flat[ucell] + t_here[ok])
-            better = nd < dist[u]
-            u, nd = u[better], nd[better]
-            if not u.size:
-                continue
-            np.minimum.at(dist, u, nd)
-            won = nd <= dist[u]
-            pushed.append(u[won])
-            pushed_dist.append(nd[won])
-        if pushed:
-            u, nd = np.concatenate(pushed), np.concatenate(pushed_dist)
-            b = np.floor(nd / width).astype(np.int64)
-            order = np.argsort(b, kind="stable")
-            u, nd, b = u[order], nd[order], b[order]
-            cuts = np.flatnonzero(np.diff(b)) + 1
-            for lo, hi in zip(np.concatenate([[0], cuts]), np.concatenate([cuts, [len(b)]])):
-                buckets.setdefault(int(b[lo]), []).append((u[lo:hi], nd[lo:hi]))
-    return dist.reshape(ny, nx, K)
 
 
 def build_heuristic(name: str, world: World, lattice: Lattice, goal: GoalRegion,
