@@ -135,7 +135,7 @@ class ConnectionChecker:
         """
         if connection.length < 4 * self.reach or not self.collision.points_refuse:
             return False
-        xy = np.array(connection.positions(self.reach))
+        xy = connection.positions(self.reach)
         return self._any_point_blocked(xy[:, 0], xy[:, 1])
 
     def _any_point_blocked(self, xs: np.ndarray, ys: np.ndarray) -> bool:

@@ -93,3 +93,103 @@ def sample_segments(junctions, lengths, kappa_start, sharpness, kappa_last, spac
     poses[total, 0], poses[total, 1], poses[total, 2] = junctions[n_seg, 0], junctions[n_seg, 1], junctions[n_seg, 2]
     kappa[total] = kappa_last
     return poses, kappa
+
+
+@jit
+def _advance(x, y, theta, steer, length, rho):
+    """:func:`.steering._geometry.advance`: the pose after one arc or straight, closed form."""
+    if steer == 0:
+        return x + length * math.cos(theta), y + length * math.sin(theta), theta
+    end = theta + steer * length / rho
+    radius = rho / steer
+    return x + radius * (math.sin(end) - math.sin(theta)), y - radius * (math.cos(end) - math.cos(theta)), end
+
+
+@jit
+def sample_word(start, steers, lengths, rho, spacing):
+    """:func:`.steering._geometry.sample_word`'s samples of a word of arcs and straights: poses
+    (M, 3) [m, m, rad], curvature (M,) [1/m] and direction (M - 1,) of each piece; every junction
+    the closed-form pose.
+
+    Parameters
+    ----------
+    start : numpy.ndarray
+        (3,) start pose.
+    steers, lengths : numpy.ndarray
+        (S,) steering of each segment (+1 left, 0 straight, -1 right) and its signed arc length [m].
+    rho : float
+        Turning radius [m].
+    spacing : float
+        Largest arc length between samples [m], > 0.
+    """
+    counts = np.zeros(len(lengths), dtype=np.int64)
+    total = 0
+    for j in range(len(lengths)):
+        if lengths[j] != 0.0:
+            counts[j] = max(1, math.ceil(abs(lengths[j]) / spacing))
+            total += counts[j]
+    poses = np.empty((total + 1, 3))
+    curvature = np.empty(total + 1)
+    directions = np.ones(total, dtype=np.int64)
+    x, y, theta = start[0], start[1], start[2]
+    poses[0, 0], poses[0, 1], poses[0, 2] = x, y, theta
+    out = 1
+    last_kappa = 0.0
+    for j in range(len(lengths)):
+        n = counts[j]
+        if n == 0:
+            continue
+        length, steer = lengths[j], steers[j]
+        # Reversing with steering k traces the same curve as driving forward from the opposite
+        # heading with steering -k; only the heading differs, by pi.
+        forward = length > 0.0
+        t0 = theta if forward else theta + math.pi
+        k_steer = steer if forward else -steer
+        piece = (length if forward else -length) / n
+        if k_steer != 0:
+            radius = rho / k_steer
+        for k in range(1, n + 1):
+            s = k * piece
+            if k_steer == 0:
+                px, py, ph = x + s * math.cos(t0), y + s * math.sin(t0), t0
+            else:
+                ph = t0 + k_steer * s / rho
+                px = x + radius * (math.sin(ph) - math.sin(t0))
+                py = y - radius * (math.cos(ph) - math.cos(t0))
+            poses[out, 0], poses[out, 1], poses[out, 2] = px, py, (ph if forward else ph - math.pi)
+            curvature[out - 1] = steer / rho
+            directions[out - 1] = 1 if forward else -1
+            out += 1
+        x, y, theta = _advance(x, y, theta, steer, length, rho)
+        poses[out - 1, 0], poses[out - 1, 1], poses[out - 1, 2] = x, y, theta
+        last_kappa = steer / rho
+    if total == 0:
+        curvature[0] = 0.0
+    else:
+        curvature[total] = last_kappa
+    return poses, curvature, directions
+
+
+@jit
+def walk_word(start, steers, lengths, rho, step):
+    """:func:`.steering._geometry.walk_word`: (M, 2) positions [m] at most ``step`` [m] of arc
+    apart, ends included."""
+    total = 1
+    for j in range(len(lengths)):
+        if lengths[j] != 0.0:
+            total += max(1, math.ceil(abs(lengths[j]) / step))
+    points = np.empty((total, 2))
+    x, y, theta = start[0], start[1], start[2]
+    points[0, 0], points[0, 1] = x, y
+    out = 1
+    for j in range(len(lengths)):
+        length = lengths[j]
+        if length == 0.0:
+            continue
+        n = max(1, math.ceil(abs(length) / step))
+        for k in range(1, n + 1):
+            px, py, _ = _advance(x, y, theta, steers[j], length * k / n, rho)
+            points[out, 0], points[out, 1] = px, py
+            out += 1
+        x, y, theta = _advance(x, y, theta, steers[j], length, rho)
+    return points

@@ -30,6 +30,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar, Protocol
 
+import numpy as np
+
 from . import cc, dubins, reeds_shepp
 from ._geometry import STEERING, Samples, advance, arc_samples, check_positive, wrap_angle
 
@@ -70,9 +72,9 @@ class SteeringPath(Protocol):
     def sample(self, spacing: float) -> Samples:
         """Poses, curvatures and directions at most ``spacing`` [m] of arc apart."""
 
-    def positions(self, step: float) -> list:
-        """Positions (x [m], y [m]) at most ``step`` [m] of arc apart, ends included (a cheap
-        first look: plain floats)."""
+    def positions(self, step: float) -> np.ndarray:
+        """(M, 2) positions (x [m], y [m]) at most ``step`` [m] of arc apart, ends included (a
+        cheap first look)."""
 
 
 class Steering(Protocol):

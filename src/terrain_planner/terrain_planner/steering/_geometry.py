@@ -24,6 +24,8 @@ from typing import ClassVar
 import numpy as np
 
 from ..errors import InvalidInput, truncate
+from ..kernels.sampling import sample_word as _sample_word
+from ..kernels.sampling import walk_word as _walk_word
 
 TWO_PI = 2.0 * math.pi
 HALF_PI = 0.5 * math.pi
@@ -225,61 +227,24 @@ def sample_word(start, word: str, lengths, rho: float, spacing) -> Samples:
         Every junction a pose, the last bit for bit the closed-form end.
     """
     spacing = check_positive(spacing, "spacing", "m")
-    x, y, theta = start
-    blocks = [np.array([[x, y, theta]], dtype=float)]
-    kappas, counts, signs = [], [], []
-    for letter, length in zip(word, lengths):
-        if length == 0.0:
-            continue
-        steer = STEERING[letter]
-        # Each segment in n equal pieces, at arc lengths k |length| / n, k = 1..n.
-        if length > 0.0:
-            n = max(1, math.ceil(length / spacing))
-            block = arc_samples(x, y, theta, steer, np.arange(1, n + 1, dtype=float) * (length / n), rho)
-        else:
-            # Reversing with steering k traces the same curve as driving forward from the opposite
-            # heading with steering -k; only the heading differs, by pi.
-            n = max(1, math.ceil(-length / spacing))
-            block = arc_samples(x, y, theta + math.pi, -steer, np.arange(1, n + 1, dtype=float) * (-length / n), rho)
-            block[:, 2] -= math.pi
-        # The junction comes from the same scalar step as the path's end, so the last sample
-        # equals it bit for bit.
-        x, y, theta = advance(x, y, theta, steer, length, rho)
-        block[-1] = (x, y, theta)
-        blocks.append(block)
-        kappas.append(steer / rho)
-        counts.append(n)
-        signs.append(1 if length > 0.0 else -1)
-    poses = np.vstack(blocks)
-    if not counts:
-        return Samples(poses, np.zeros(1), np.zeros(0, dtype=np.int64))
-    # One value per piece of each segment; the last pose takes the curvature of the segment it ends.
-    curvature = np.repeat(np.array(kappas + kappas[-1:]), counts + [1])
-    if -1 in signs:
-        directions = np.repeat(np.array(signs, dtype=np.int64), counts)
-    else:  # forward throughout, the common case
-        directions = np.ones(len(poses) - 1, dtype=np.int64)
+    # Compiled (kernels.sampling.sample_word): the arithmetic of the numpy version it replaced.
+    poses, curvature, directions = _sample_word(np.asarray(start, dtype=float), _steers(word),
+                                                np.asarray(lengths, dtype=float), float(rho), spacing)
     return Samples(poses, curvature, directions)
 
 
-def walk_word(start, word: str, lengths, rho: float, step: float) -> list[tuple[float, float]]:
-    """Positions (x [m], y [m]) along a word at most ``step`` [m] of arc apart, ends included, its
-    segments forward or in reverse (signed ``lengths`` [m], as :func:`sample_word`).
-
-    Scalar and in closed form: for a few dozen points plain Python beats numpy's per-call cost.
-    """
+def walk_word(start, word: str, lengths, rho: float, step: float) -> np.ndarray:
+    """(M, 2) positions (x [m], y [m]) along a word at most ``step`` [m] of arc apart, ends
+    included, its segments forward or in reverse (signed ``lengths`` [m], as :func:`sample_word`);
+    each in closed form from the segment's start (compiled: :func:`.kernels.sampling.walk_word`)."""
     step = check_positive(step, "step", "m")
-    x, y, theta = start
-    points = [(x, y)]
-    for letter, length in zip(word, lengths):
-        if length == 0.0:
-            continue
-        n = max(1, math.ceil(abs(length) / step))
-        steer = STEERING[letter]
-        for k in range(1, n + 1):
-            points.append(advance(x, y, theta, steer, length * k / n, rho)[:2])
-        x, y, theta = advance(x, y, theta, steer, length, rho)
-    return points
+    return _walk_word(np.asarray(start, dtype=float), _steers(word), np.asarray(lengths, dtype=float), float(rho),
+                      step)
+
+
+def _steers(word: str) -> np.ndarray:
+    """The steering of each letter of a word, as the kernels take it."""
+    return np.array([STEERING[letter] for letter in word], dtype=float)
 
 
 class WordPath:
@@ -394,7 +359,7 @@ class WordPath:
         """
         return sample_word(self.start, self.word, self.lengths, self.rho, spacing)
 
-    def positions(self, step: float) -> list[tuple[float, float]]:
-        """Positions (x [m], y [m]) along the path at most ``step`` [m] of arc apart, ends included
-        (:func:`walk_word`)."""
+    def positions(self, step: float) -> np.ndarray:
+        """(M, 2) positions (x [m], y [m]) along the path at most ``step`` [m] of arc apart, ends
+        included (:func:`walk_word`)."""
         return walk_word(self.start, self.word, self.lengths, self.rho, step)

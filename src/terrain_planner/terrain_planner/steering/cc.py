@@ -344,9 +344,9 @@ class CCPath:
         poses, kappa = self._sample(spacing)
         return Samples(poses, kappa, np.ones(len(poses) - 1, dtype=np.int64))
 
-    def positions(self, step: float) -> list:
-        """Positions (x [m], y [m]) along the path at most ``step`` [m] of arc apart, ends included."""
-        return self._sample(check_positive(step, "step", "m"))[0][:, :2].tolist()
+    def positions(self, step: float) -> np.ndarray:
+        """(M, 2) positions (x [m], y [m]) along the path at most ``step`` [m] of arc apart, ends included."""
+        return self._sample(check_positive(step, "step", "m"))[0][:, :2]
 
     def _sample(self, spacing: float) -> tuple[np.ndarray, np.ndarray]:
         """(M, 3) poses and (M,) curvatures [1/m] (:meth:`sample`)."""
