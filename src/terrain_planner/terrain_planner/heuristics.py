@@ -126,12 +126,15 @@ def cell_costs(world: World, grid: CellGrid, probes: int = 3, check=None) -> np.
     xs, ys = grid.centres()
     t = world.terrain.cost_on_grid(xs, ys, check)
     offsets = (np.arange(probes) + 0.5) / probes - 0.5
-    blocked = np.ones(t.shape, dtype=bool)
+    # Each probe tests only the cells all probes so far found blocked (the points are tested one
+    # by one, so the answers are those of testing every cell).
+    row, col = np.divmod(np.arange(grid.ny * grid.nx), grid.nx)  # the cells still blocked
     for ox in offsets:
-        gx, gy = np.meshgrid(xs + ox * grid.dx, ys)
+        px = xs + ox * grid.dx
         for oy in offsets:
-            blocked &= world.blocked_points(gx, gy + oy * grid.dx)
-    t[blocked] = np.inf
+            hit = world.blocked_points(px[col], (ys + oy * grid.dx)[row])
+            row, col = row[hit], col[hit]
+    t[row, col] = np.inf
     return t
 
 
@@ -170,23 +173,31 @@ def edge_free(world: World, grid: CellGrid, displacements: np.ndarray, check=Non
     near = np.flatnonzero(~clear.clear_at(cx, cy))
     if not near.size:
         return free
+    cx, cy = cx[near], cy[near]
     for d, (di, dj) in enumerate(displacements):
         if check is not None:
             check()
         normal = np.array([-dj, di]) * grid.dx / lengths[d]
-        open_lines = np.zeros(near.size, dtype=np.int64)
         # Like a cell, a move stays open if any of three parallel lines from cell to cell is
         # free: a wall across the move blocks all three, a passage narrower than a cell keeps
         # one.  (A thin wall through a line of cell centres can still be stepped over in two
         # moves at a coarse level, each using the free part of that cell; finer levels see it.)
-        for offset in (-1 / 3, 0.0, 1 / 3):
-            ax = cx[near] + offset * normal[0]
-            ay = cy[near] + offset * normal[1]
+        shut = np.arange(near.size)  # the near cells whose lines so far are all blocked
+        for offset in (0.0, -1 / 3, 1 / 3):
+            ax = cx + offset * normal[0]
+            ay = cy + offset * normal[1]
             # Lines are pulled inside the world: the last column's centre may lie past its edge,
             # and the bounds are the cells' business (cell_costs), not the moves'.
-            open_lines += ~world.blocked_segments(*_inside(world, ax, ay), *_inside(world, ax + di * grid.dx,
-                                                                                  ay + dj * grid.dx))
-        free[d, near] = open_lines >= 1
+            x0, y0 = _inside(world, ax, ay)
+            x1, y1 = _inside(world, ax + di * grid.dx, ay + dj * grid.dx)
+            # Only the moves still shut are tested, with this offset's longest line among them:
+            # blocked_segments samples all its lines as finely as its longest, so each answer is
+            # the one the line would get among all the near cells' lines.
+            test = np.append(shut, np.argmax(np.hypot(x1 - x0, y1 - y0)))
+            shut = shut[world.blocked_segments(x0[test], y0[test], x1[test], y1[test])[:-1]]
+            if not shut.size:
+                break
+        free[d, near[shut]] = False
     return free
 
 
