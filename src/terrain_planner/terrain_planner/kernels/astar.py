@@ -28,7 +28,7 @@ import math
 import numpy as np
 
 from . import jit
-from .geometry import cost_at_point, polyline_blocked
+from .geometry import cost_at_point, polyline_blocked, primitive_edges
 
 # Events.
 EMPTY, CHECK, GROW, GOAL, SHOT, EXACT = 1, 2, 3, 4, 5, 6
@@ -123,33 +123,6 @@ def _clear_index(x, y, fp, ip):
     if 0 <= col < ip[I_CLEAR_NX] and 0 <= row < ip[I_CLEAR_NY]:
         return row * ip[I_CLEAR_NX] + col
     return -1
-
-
-@jit
-def _pairwise_sum(a, n):
-    """numpy's pairwise sum of ``a[:n]`` (n <= 128), so that a mean rounds as ``ndarray.mean``."""
-    if n < 8:
-        res = 0.0
-        for i in range(n):
-            res += a[i]
-        return res
-    r0, r1, r2, r3, r4, r5, r6, r7 = a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7]
-    i = 8
-    while i < n - (n % 8):
-        r0 += a[i]
-        r1 += a[i + 1]
-        r2 += a[i + 2]
-        r3 += a[i + 3]
-        r4 += a[i + 4]
-        r5 += a[i + 5]
-        r6 += a[i + 6]
-        r7 += a[i + 7]
-        i += 8
-    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
-    while i < n:
-        res += a[i]
-        i += 1
-    return res
 
 
 @jit
@@ -256,23 +229,10 @@ def run(ctx, ip, fp, xs, ys, ms, parents, acts, costs, hf, hr, hid, best, h_of, 
             elif t_flat == t_flat:  # not NaN: one cost all around
                 _one_cost_edges(t_flat, lengths, factors, edges)
             else:
-                exact = ip[I_COST] != 0 and n_samples - 1 <= 128
-                for a in range(A):
-                    if not exact:
-                        break
-                    for j in range(n_samples - 1):
-                        # The midpoint of each chord, from the absolute samples (as numpy rounds them).
-                        mx = 0.5 * ((rel[m, a, j + 1, 0] + x) + (rel[m, a, j, 0] + x))
-                        my = 0.5 * ((rel[m, a, j + 1, 1] + y) + (rel[m, a, j, 1] + y))
-                        mid[j] = cost_at_point(mx, my, t_default, region_cost, region_box, region_rings,
-                                                ring_vertices, vx, vy, bucket, bucket_start, bucket_regions,
-                                                grids32, grids64, geometry32, geometry64, min_cost32, min_cost64)
-                        if mid[j] != mid[j]:
-                            exact = False
-                            break
-                    if exact:
-                        v = lengths[a] * (_pairwise_sum(mid, n_samples - 1) / (n_samples - 1))
-                        edges[a] = math.ceil(v * factors[a] * COST_SCALE) if math.isfinite(v) else -1
+                exact = ip[I_COST] != 0 and n_samples - 1 <= 128 and primitive_edges(
+                    m, x, y, rel, lengths, factors, mid, edges, COST_SCALE, t_default, region_cost, region_box,
+                    region_rings, ring_vertices, vx, vy, bucket, bucket_start, bucket_regions, grids32, grids64,
+                    geometry32, geometry64, min_cost32, min_cost64)
                 if not exact:
                     ctx[NEED_EDGES] = 1
                     ctx[RESUME] = AT_EDGES_GIVEN

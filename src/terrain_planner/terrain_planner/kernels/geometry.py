@@ -497,3 +497,28 @@ def path_cost(poses, length, directions, reverse_factor, cusp, stride, bounds, c
                 return math.nan
         lengths[i] = t * lengths[i]
     return pairwise_sum(lengths, 0, m - 1) + extra
+
+
+@jit
+def primitive_edges(m, x, y, rel, lengths, factors, mid, edges, scale, default_cost, region_cost, region_box,
+                    region_rings, ring_vertices, vx, vy, bucket, bucket_start, bucket_regions, grids32, grids64,
+                    geometry32, geometry64, min_cost32, min_cost64):
+    """Integer cost (``scale`` per normalised m, rounded up; -1 impassable) of each primitive from
+    the state (x [m], y [m], heading index m) into ``edges``: its length x the mean cost at its
+    chords' midpoints, as :meth:`.collision.EdgeCost.primitives` computes it (numpy's pairwise
+    mean).  False when a midpoint lies on a region's edge (the Python rule decides then).  One
+    call per state: a call passing the terrain's arrays costs ~0.1 us, per midpoint too much."""
+    n_samples = rel.shape[2]
+    for a in range(rel.shape[1]):
+        for j in range(n_samples - 1):
+            # The midpoint of each chord, from the absolute samples (as numpy rounds them).
+            mx = 0.5 * ((rel[m, a, j + 1, 0] + x) + (rel[m, a, j, 0] + x))
+            my = 0.5 * ((rel[m, a, j + 1, 1] + y) + (rel[m, a, j, 1] + y))
+            mid[j] = cost_at_point(mx, my, default_cost, region_cost, region_box, region_rings, ring_vertices,
+                                   vx, vy, bucket, bucket_start, bucket_regions, grids32, grids64, geometry32,
+                                   geometry64, min_cost32, min_cost64)
+            if mid[j] != mid[j]:
+                return False
+        v = lengths[a] * (_block_sum(mid, 0, n_samples - 1) / (n_samples - 1))
+        edges[a] = math.ceil(v * factors[a] * scale) if math.isfinite(v) else -1
+    return True
