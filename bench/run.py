@@ -405,12 +405,13 @@ KERNELS_CHILD = (
     "print(json.dumps({'import_s': imported, 'warm_up_s': kernels.warm_up()}))\n")
 
 
-def kernel_rows(only: str | None) -> list[dict]:
+def kernel_rows(only: str | None, runs: int = 1) -> list[dict]:
     """``kernels_compile_cold``: a process with an empty ``NUMBA_CACHE_DIR`` compiles every kernel
     (:func:`terrain_planner.kernels.warm_up`); ``kernels_load_warm``: a second process loads them from
     that directory; ``kernels_first_plan_field_100m``: a fresh process warms up as the node does at
     start, then plans field_100m from its messages twice, a new World and Planner each time (the
-    first against the second: what the JIT and first-use costs leave for the first goal)."""
+    first against the second: what the JIT and first-use costs leave for the first goal), in
+    ``runs`` processes, the fastest first plan against the fastest second."""
     rows = []
     wanted = lambda name: not only or only in name  # noqa: E731
     with tempfile.TemporaryDirectory(prefix="bench_numba_cache_") as cache:
@@ -429,19 +430,26 @@ def kernel_rows(only: str | None) -> list[dict]:
                 rows.append(part_row(name, got["warm_up_s"], import_s=got["import_s"],
                                      process_s=time.perf_counter() - started, cache_files=files))
     if wanted("kernels_first_plan_field_100m"):
-        done = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--child", "first_plan"],
-                              capture_output=True, text=True, timeout=900)
-        if done.returncode != 0:
-            raise RuntimeError(f"kernels_first_plan_field_100m: {done.stderr[-2000:]}")
-        got = json.loads(done.stdout.strip().splitlines()[-1])
-        first, second = got["runs"]
-        rows.append({**first, "scenario": "kernels_first_plan_field_100m", "warm_up_s": got["warm_up_s"],
-                     "first_s": first["total_s"], "second_s": second["total_s"],
-                     "first_to_second": first["total_s"] / second["total_s"], "second_run": second})
+        processes = []
+        for _ in range(runs):   # fastest first against fastest second: load only ever adds time
+            done = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--child", "first_plan"],
+                                  capture_output=True, text=True, timeout=900)
+            if done.returncode != 0:
+                raise RuntimeError(f"kernels_first_plan_field_100m: {done.stderr[-2000:]}")
+            processes.append(json.loads(done.stdout.strip().splitlines()[-1]))
+        first = min((p["runs"][0] for p in processes), key=lambda r: r["total_s"])
+        second = min((p["runs"][1] for p in processes), key=lambda r: r["total_s"])
+        rows.append({**first, "scenario": "kernels_first_plan_field_100m", "processes": runs,
+                     "warm_up_s": min(p["warm_up_s"] for p in processes), "first_s": first["total_s"],
+                     "second_s": second["total_s"], "first_to_second": first["total_s"] / second["total_s"],
+                     "ratios": [p["runs"][0]["total_s"] / p["runs"][1]["total_s"] for p in processes],
+                     "second_run": second})
     for r in rows:
         r.update(runs=1, total_min_s=r["total_s"], total_max_s=r["total_s"], peak_rss_mb=0.0)
         extra = (f"first {r['first_s']:.3f} s, second {r['second_s']:.3f} s: {r['first_to_second']:.2f} x "
-                 f"(warm-up {r['warm_up_s']:.2f} s before them)" if "first_s" in r else
+                 f"(fastest of {r['processes']} processes; each: "
+                 f"{', '.join(f'{v:.2f}' for v in r['ratios'])}; warm-up {r['warm_up_s']:.2f} s before them)"
+                 if "first_s" in r else
                  f"{r['total_s']:.2f} s (import {r['import_s']:.2f} s, whole process {r['process_s']:.2f} s, "
                  f"{r['cache_files']} cached files)")
         print(f"{r['scenario']}: {extra}", flush=True)
@@ -496,7 +504,7 @@ def main() -> int:
             print(f"{name} (footprint: {footprint}, {motion_model}): peak RSS {r['peak_rss_mb_i4']:.0f} MB, "
                   f"{r['total_s']:.2f} s, explored {r['explored_states']}", flush=True)
             r.update(runs=1, total_min_s=r["total_s"], total_max_s=r["total_s"], peak_rss_mb=0.0)
-    rows += kernel_rows(args.only)
+    rows += kernel_rows(args.only, args.runs)
     for name, heuristic, case in cases:
         rows.append(timed(case, args.runs))
         r = rows[-1]
