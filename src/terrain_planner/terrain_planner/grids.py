@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import InvalidInput
+from .kernels.geometry import mark_raster_cells
 
 
 # World-to-cell indexing lives here and only here: floor((value - origin) / cell).  Python's
@@ -275,11 +276,10 @@ class CoarseMask:
 
         With ``outside`` true, the world beyond the raster counts as marked too.
         """
-        rows, cols = np.nonzero(values)
-        res = geometry.resolution
-        x0 = geometry.origin[0] + cols * res
-        y0 = geometry.origin[1] + rows * res
-        self.mark_boxes(x0, y0, x0 + res, y0 + res)
+        # Compiled: the closed box of every true cell, as mark_boxes would mark it.
+        mark_raster_cells(np.ascontiguousarray(values).view(np.uint8), float(geometry.origin[0]),
+                          float(geometry.origin[1]), float(geometry.resolution), self.marked, self.origin[0],
+                          self.origin[1], self.cell)
         if outside:
             gx0, gy0, gx1, gy1 = geometry.bounds
             xs = self.origin[0] + np.arange(self.nx + 1) * self.cell

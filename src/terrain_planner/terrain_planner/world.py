@@ -18,6 +18,7 @@ from scipy import ndimage
 
 from .errors import InvalidInput, fmt, fmt_tuple, truncate
 from .grids import ClearMap, CoarseMask, GridGeometry, Raster
+from .kernels.geometry import pack_rasters, sampled_segments_blocked
 from .terrain import CostGrid, TerrainLayerData, TerrainModel, layer_terrain
 
 
@@ -315,10 +316,11 @@ class World:
             length = float(np.hypot(x1 - x0, y1 - y0).max(initial=0.0))
             n = max(1, math.ceil(2 * length / self.finest_resolution))
             frac = np.linspace(0.0, 1.0, n + 1)
-            px = x0[:, None] + frac * (x1 - x0)[:, None]
-            py = y0[:, None] + frac * (y1 - y0)[:, None]
-            for raster in self._rasters:
-                blocked |= raster.at(px, py).any(axis=1)
+            # Compiled: the samples x0 + frac (x1 - x0) looked up in every raster, without the
+            # (m, n + 1) arrays of them.
+            rasters = pack_rasters(self)
+            sampled_segments_blocked(np.ascontiguousarray(x0), np.ascontiguousarray(y0), np.ascontiguousarray(x1),
+                                     np.ascontiguousarray(y1), frac, blocked, rasters.padded, rasters.geometry)
         if self._union is not None:
             lines = shapely.linestrings(np.stack([np.stack([x0, y0], -1), np.stack([x1, y1], -1)], axis=1))
             blocked |= shapely.intersects(self._union, lines)

@@ -522,3 +522,50 @@ def primitive_edges(m, x, y, rel, lengths, factors, mid, edges, scale, default_c
         v = lengths[a] * (_block_sum(mid, 0, n_samples - 1) / (n_samples - 1))
         edges[a] = math.ceil(v * factors[a] * scale) if math.isfinite(v) else -1
     return True
+
+
+@jit
+def mark_raster_cells(values, origin_x, origin_y, res, marked, mask_x, mask_y, mask_cell):
+    """Mark in ``marked`` (ny, nx) every coarse cell (corner ``mask_x``, ``mask_y``, edge
+    ``mask_cell`` [m]) that overlaps the closed box of a true cell of ``values`` (origin, cell
+    ``res`` [m]): :meth:`.grids.CoarseMask.mark_raster`'s boxes, cell for cell, without the index
+    arrays of every true cell."""
+    ny, nx = marked.shape
+    for row in range(values.shape[0]):
+        y0 = origin_y + row * res
+        r0 = min(max(math.floor((y0 - mask_y) / mask_cell), 0), ny - 1)
+        r1 = min(max(math.floor((y0 + res - mask_y) / mask_cell), 0), ny - 1)
+        for col in range(values.shape[1]):
+            if not values[row, col]:
+                continue
+            x0 = origin_x + col * res
+            c0 = min(max(math.floor((x0 - mask_x) / mask_cell), 0), nx - 1)
+            c1 = min(max(math.floor((x0 + res - mask_x) / mask_cell), 0), nx - 1)
+            for r in range(r0, r1 + 1):
+                for c in range(c0, c1 + 1):
+                    marked[r, c] = True
+
+
+@jit
+def sampled_segments_blocked(x0, y0, x1, y1, frac, blocked, padded, geometry):
+    """Set ``blocked[i]`` where segment i, sampled at the fractions ``frac`` of its length, has a
+    sample in a true raster cell (:meth:`.world.World.blocked_segments`' raster test)."""
+    for i in range(len(x0)):
+        if blocked[i]:
+            continue
+        dx, dy = x1[i] - x0[i], y1[i] - y0[i]
+        for j in range(len(frac)):
+            px = x0[i] + frac[j] * dx
+            py = y0[i] + frac[j] * dy
+            for r in range(geometry.shape[0]):
+                res = geometry[r, _RES]
+                w, h = int(geometry[r, _W]), int(geometry[r, _H])
+                c = math.floor((px - geometry[r, _OX]) / res) + 1
+                rw = math.floor((py - geometry[r, _OY]) / res) + 1
+                c = 0 if c < 0 else (w + 1 if c > w + 1 else c)
+                rw = 0 if rw < 0 else (h + 1 if rw > h + 1 else rw)
+                if padded[int(geometry[r, _OFFSET]) + rw * (w + 2) + c]:
+                    blocked[i] = True
+                    break
+            if blocked[i]:
+                break
