@@ -80,6 +80,10 @@ def _heuristic_target(r):
     return r["total_min_s"], ok
 
 
+def _heuristic_ratio_target(r):
+    return r["ratio_to_scipy_min"], r["ratio_to_scipy_min"] <= 0.5 and r["same_values_as_scipy"]
+
+
 def _ge(key, limit, unit="", scale=1.0):
     """A target ``row[key] >= limit``; measured and limit shown in ``unit`` (value * scale)."""
     def judge(r):
@@ -115,6 +119,11 @@ TARGETS = [
     ("no regression: maze_50m <= 1.3 x 1.55 s", "maze_50m", _le("total_min_s", 2.015)),
     ("no regression: peak memory at i = 4 <= 321 MB", "field_100m_i4_only", _le("peak_rss_mb_i4", 321.0, "MB")),
     # Issue 19.
+    ("field_100m cold <= 0.10 s", "field_100m", _le("total_min_s", 0.10)),
+    ("field_100m warm replan <= 0.05 s", "field_100m_warm_replan", _le("total_min_s", 0.05)),
+    ("maze_50m <= 0.5 s", "maze_50m", _le("total_min_s", 0.5)),
+    ("heuristic at i = 4 <= 0.5 x one scipy dijkstra, same values", "heuristic_i4_field_100m",
+     (_heuristic_ratio_target, "<= 0.5 x", "x")),
     ("field_200m (16M cells), messages to path", "field_200m", _le("total_min_s", 0.5)),
     ("the search >= 1,000,000 expansions a second, field_100m", "field_100m",
      _ge("expansions_per_s", 1e6, "states/s")),

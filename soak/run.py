@@ -146,6 +146,8 @@ RESULTS = ROOT / "soak" / "results"
 HEURISTICS = ("manhattan", "dubins", "reeds_shepp", "chebyshev", "none")
 OVERRUN_LIMIT = 0.05          # [s] past the time budget
 RSS_GROWTH_LIMIT = 0.10       # relative
+#: [s] for a planner_node to come up: with no kernel cache yet it compiles them first (~30 s idle).
+NODE_STARTUP_S = 180.0
 RESPONSE_LIMIT = 1.0          # [s] for a get_parameters answer during the spam
 NODE_ALLOCATOR_ENV = {        # --node-allocator malloc: RSS follows live memory (see the docstring)
     "malloc": {"PYTHONMALLOC": "malloc", "MALLOC_MMAP_THRESHOLD_": "131072"},
@@ -485,8 +487,8 @@ def run_spam(seconds: float, rate: float, log, log_dir: Path, node_allocator: st
                  "node_allocator_env": NODE_ALLOCATOR_ENV[node_allocator]}
     try:
         if not spin_until(lambda: params.service_is_ready() and goal_pub.get_subscription_count() > 0
-                          and start_pub.get_subscription_count() > 0, 30.0):
-            raise RuntimeError("planner_node did not come up within 30 s")
+                          and start_pub.get_subscription_count() > 0, NODE_STARTUP_S):
+            raise RuntimeError(f"planner_node did not come up within {NODE_STARTUP_S:.0f} s")
         map_pub.publish(occupancy_to_msg(OccupancyGrid(occ, geometry), "map"))
         time.sleep(0.2)
         start_pub.publish(pose_stamped(*start, "map"))
@@ -685,8 +687,8 @@ def run_action(seconds: float, rate: float, log, log_dir: Path, node_allocator: 
                         f"({size:.0f} x {size:.0f} m)", "goals_sent": n_goals, "rate_hz": rate, "seconds": seconds,
                  "leg_m": list(ACTION_LEG), "node_log": str(node_log), "node_allocator": node_allocator}
     try:
-        if not spin_until(lambda: client.server_is_ready() and map_pub.get_subscription_count() > 0, 30.0):
-            raise RuntimeError("planner_node's compute_path_to_pose did not come up within 30 s")
+        if not spin_until(lambda: client.server_is_ready() and map_pub.get_subscription_count() > 0, NODE_STARTUP_S):
+            raise RuntimeError(f"planner_node's compute_path_to_pose did not come up within {NODE_STARTUP_S:.0f} s")
         map_pub.publish(occupancy_to_msg(OccupancyGrid(occ, geometry), "map"))
         # Warm-up: the spam's last request, once (again while the map is still on its way).
         for _ in range(20):
@@ -1588,8 +1590,8 @@ def run_hostile(seconds: float, count: int, seed: int, log, log_dir: Path, node_
     try:
         if not spin_until(lambda: get_params.service_is_ready() and set_params.service_is_ready()
                           and action.server_is_ready() and pubs["goal_pose"].get_subscription_count() > 0
-                          and pubs["terrain_mask"].get_subscription_count() > 0, 30.0):
-            raise RuntimeError("planner_node did not come up within 30 s")
+                          and pubs["terrain_mask"].get_subscription_count() > 0, NODE_STARTUP_S):
+            raise RuntimeError(f"planner_node did not come up within {NODE_STARTUP_S:.0f} s")
         cases = hostile_cases(base)
         # The values the parameter steps change, to set them back.
         asked = sorted({s.msg[0] for _, steps in cases for s in steps if s.kind == "param"})

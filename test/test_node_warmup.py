@@ -16,7 +16,7 @@ LOGGED = re.compile(r"compiled kernels loaded in \d+\.\d\d s, ")
 
 @pytest.fixture
 def cold_flag(monkeypatch):
-    """``kernels._warm`` cleared for the test (a public ``kernels.is_warm()`` would read it)."""
+    """``kernels.is_warm()`` false for the test: its event replaced by a fresh one."""
     from terrain_planner import kernels
 
     monkeypatch.setattr(kernels, "_warm", type(kernels._warm)())
@@ -34,7 +34,7 @@ def test_node_warms_its_kernels_before_it_subscribes(ros_context, ros_executor, 
 
     def recording(self, msg_type, topic, *args, **kwargs):
         if type(self).__name__ == "PlannerNode":
-            warm_at_subscription.append((topic, kernels._warm.is_set()))
+            warm_at_subscription.append((topic, kernels.is_warm()))
         return subscribe(self, msg_type, topic, *args, **kwargs)
 
     monkeypatch.setattr(rclpy.node.Node, "create_subscription", recording)
@@ -43,10 +43,10 @@ def test_node_warms_its_kernels_before_it_subscribes(ros_context, ros_executor, 
     # /rosout keeps a publisher's last messages for late subscribers (transient local).
     h.peer.create_subscription(Log, "/rosout", logs.append, QoSProfile(
         depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL))
-    assert not kernels._warm.is_set()
+    assert not kernels.is_warm()
     try:
         node = h.start_planner()
-        assert kernels._warm.is_set(), "the node did not warm its kernels up"
+        assert kernels.is_warm(), "the node did not warm its kernels up"
         assert warm_at_subscription and all(warm for _, warm in warm_at_subscription), warm_at_subscription
         assert node.kernels_time >= 0.0
         name = node.get_logger().name

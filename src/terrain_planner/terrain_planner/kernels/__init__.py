@@ -112,6 +112,11 @@ _lock = threading.RLock()
 _warm = threading.Event()
 
 
+def is_warm() -> bool:
+    """Whether :func:`warm_up` has run (or is running) in this process."""
+    return _warm.is_set()
+
+
 def warm_up() -> float:
     """Compile (cold cache) or load (warm cache) every kernel, once per process, by planning on
     tiny worlds; later calls return at once.  The planner calls it before a plan's time budget
