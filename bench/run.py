@@ -187,15 +187,20 @@ def expansions_per_s(result) -> float:
 def scale_targets(rows) -> list[dict]:
     """The scale table's peak-memory target (``SCALE_PEAK_TARGET``), when its size ran."""
     side, limit = SCALE_PEAK_TARGET
-    r = next((r for r in rows if r["side_m"] == side), None)
-    if r is None:
-        return []
-    label = f"peak memory, the {side:g} m field (16M cells), one process"
-    if "skipped" in r:
-        return [{"target": label, "case": "scale", "limit": f"<= {limit:g} MB", "measured": r["skipped"],
-                 "unit": "", "met": False}]
-    return [{"target": label, "case": "scale", "limit": f"<= {limit:g} MB", "measured": round(r["peak_rss_mb"], 1),
-             "unit": "MB", "met": bool(r["peak_rss_mb"] <= limit)}]
+    targets = []
+    for kind, name in (("field", "field"), ("aisle", "aisle warehouse")):
+        r = next((r for r in rows if r["side_m"] == side and r.get("world", "field") == kind), None)
+        if r is None:
+            continue
+        label = f"peak memory, the {side:g} m {name} (16M cells), one process"
+        if "skipped" in r:
+            targets.append({"target": label, "case": "scale", "limit": f"<= {limit:g} MB", "measured": r["skipped"],
+                            "unit": "", "met": False})
+        else:
+            targets.append({"target": label, "case": "scale", "limit": f"<= {limit:g} MB",
+                            "measured": round(r["peak_rss_mb"], 1), "unit": "MB",
+                            "met": bool(r["peak_rss_mb"] <= limit)})
+    return targets
 
 
 def row(name, heuristic, result, convert_s, total_s):

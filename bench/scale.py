@@ -64,10 +64,13 @@ def _peak_mb() -> float:
     return peak if peak is not None else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def child(side: float, runs: int) -> dict:
-    """In the fresh process: warm up, then ``runs`` cold plans of the ``side`` m field; the fastest."""
+def child(side: float, runs: int, kind: str = "field") -> dict:
+    """In the fresh process: warm up, then ``runs`` cold plans of the ``side`` m world (``field``:
+    :func:`worlds.terrain_field`; ``aisle``: :func:`worlds.aisle_warehouse`); the fastest."""
     sys.path.insert(0, str(HERE))
-    from worlds import terrain_field, world_from
+    from worlds import aisle_warehouse, terrain_field, world_from
+
+    make = {"field": terrain_field, "aisle": aisle_warehouse}[kind]
 
     from terrain_planner import kernels
     from terrain_planner.errors import PlannerError
@@ -77,14 +80,14 @@ def child(side: float, runs: int) -> dict:
     warm_up = kernels.warm_up()
     warm_up_peak = _peak_mb()
     reset = _reset_peak()
-    out = {"side_m": side, "resolution_m": RESOLUTION, "warm_up_s": warm_up, "warm_up_peak_mb": warm_up_peak,
+    out = {"world": kind, "side_m": side, "resolution_m": RESOLUTION, "warm_up_s": warm_up, "warm_up_peak_mb": warm_up_peak,
            "base_rss_mb": _status_mb("VmRSS") or warm_up_peak, "peak_includes_warm_up": not reset, "runs": runs}
     settings = PlannerSettings(max_planning_time=TIME_LIMIT, max_resolution=6)
     best, peak = None, None
     try:
         for _ in range(runs):
             started = time.perf_counter()
-            occ, geometry, terrain, start, goal = terrain_field(side, RESOLUTION)
+            occ, geometry, terrain, start, goal = make(side, RESOLUTION)
             world = world_from(occ, geometry, terrain)
             world_s = time.perf_counter() - started
             r = Planner(settings).plan(world, start, goal)
@@ -159,24 +162,30 @@ def run_watched(command: list, seconds: float, memory_mb: float) -> tuple[int | 
         return (None if reason else proc.returncode), out.read(), err.read(), reason
 
 
-def scale_rows(runs: int = 1, sides=SIDES) -> list[dict]:
-    """One row per map side, each from its own process; a size that does not fit is a row with
-    ``skipped`` (the reason)."""
+#: Issue 19's memory case besides the field: the 200 m aisle warehouse (16M cells).
+AISLE_SIDES = (200.0,)
+
+
+def scale_rows(runs: int = 1, sides=SIDES, aisle_sides=AISLE_SIDES) -> list[dict]:
+    """One row per map side (the terrain field, then the aisle warehouse), each from its own
+    process; a size that does not fit is a row with ``skipped`` (the reason)."""
     from terrain_planner import kernels
 
     kernels.warm_up()   # a stale cache is compiled and saved once here, not in every child
     rows = []
-    for side in sides:
+    for kind, side in [("field", side) for side in sides] + [("aisle", side) for side in aisle_sides]:
         memory = min(MEMORY_LIMIT_MB, 0.6 * _available_mb())
         wall = 300.0 + runs * (TIME_LIMIT + 30.0)   # a cold compile, map building, then each run's budget
         code, stdout, stderr, reason = run_watched(
-            [sys.executable, str(Path(__file__).resolve()), "--child", str(side), "--runs", str(runs)], wall, memory)
+            [sys.executable, str(Path(__file__).resolve()), "--child", str(side), "--runs", str(runs),
+             "--world", kind], wall, memory)
         cells = int(round(side / RESOLUTION)) ** 2
         if reason:
-            r = {"side_m": side, "cells": cells, "skipped": reason}
+            r = {"world": kind, "side_m": side, "cells": cells, "skipped": reason}
         elif code != 0:
             last = (stderr.strip().splitlines() or ["no output"])[-1]
-            r = {"side_m": side, "cells": cells, "skipped": f"the process failed (exit {code}): {last[:300]}"}
+            r = {"world": kind, "side_m": side, "cells": cells,
+                 "skipped": f"the process failed (exit {code}): {last[:300]}"}
         else:
             r = json.loads(stdout.strip().splitlines()[-1])
         rows.append(r)
@@ -186,7 +195,7 @@ def scale_rows(runs: int = 1, sides=SIDES) -> list[dict]:
 
 def describe(r: dict) -> str:
     """One printed line of the table."""
-    head = f"scale {r['side_m']:5.0f} m ({r['cells'] / 1e6:5.1f}M cells)"
+    head = f"scale {r.get('world', 'field'):5s} {r['side_m']:5.0f} m ({r['cells'] / 1e6:5.1f}M cells)"
     if "skipped" in r:
         return f"{head}: skipped: {r['skipped']}"
     return (f"{head}: planning {r['planning_s']:6.3f} s (heuristic {r['heuristic_s']:.3f}, search {r['search_s']:.3f}, "
@@ -197,13 +206,14 @@ def describe(r: dict) -> str:
 
 def markdown(rows: list[dict]) -> list[str]:
     """The table for latest.md."""
-    lines = ["| side m | cells | explored | expansions/s | planning s | heuristic s | search s | optimise s | "
-             "other s | i | peak MB | after warm-up MB |", "|" + "---|" * 12]
+    lines = ["| world | side m | cells | explored | expansions/s | planning s | heuristic s | search s | optimise s | "
+             "other s | i | peak MB | after warm-up MB |", "|" + "---|" * 13]
     for r in rows:
         if "skipped" in r:
-            lines.append(f"| {r['side_m']:.0f} | {r['cells']:,} | skipped: {r['skipped']} |" + " |" * 9)
+            lines.append(f"| {r.get('world', 'field')} | {r['side_m']:.0f} | {r['cells']:,} | skipped: {r['skipped']} |"
+                         + " |" * 9)
             continue
-        lines.append(f"| {r['side_m']:.0f} | {r['cells']:,} | {r['explored_states']:,} | "
+        lines.append(f"| {r.get('world', 'field')} | {r['side_m']:.0f} | {r['cells']:,} | {r['explored_states']:,} | "
                      f"{r['expansions_per_s']:,.0f} | "
                      f"{r['planning_s']:.3f} | {r['heuristic_s']:.3f} | {r['search_s']:.3f} | {r['optimize_s']:.3f} | "
                      f"{r['other_s']:.3f} | {r['resolution']} | {r['peak_rss_mb']:.0f} | {r['base_rss_mb']:.0f} |")
@@ -217,7 +227,7 @@ def plot(rows: list[dict], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    done = [r for r in rows if "skipped" not in r]
+    done = [r for r in rows if "skipped" not in r and r.get("world", "field") == "field"]
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.5))
     if done:
         cells = [r["cells"] for r in done]
@@ -248,9 +258,10 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--runs", type=int, default=1, help="cold plans per size; the fastest is reported")
     parser.add_argument("--child", type=float, metavar="SIDE", help=argparse.SUPPRESS)
+    parser.add_argument("--world", choices=("field", "aisle"), default="field", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child is not None:
-        print(json.dumps(child(args.child, args.runs)))
+        print(json.dumps(child(args.child, args.runs, args.world)))
         return 0
     rows = scale_rows(args.runs)
     out = HERE / "results"

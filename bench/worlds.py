@@ -49,6 +49,31 @@ def field_100m(seed: int = 2026, as_grid: bool = False):
     return occ, geometry, terrain, (3.0, 3.0, 0.0), (97.0, 97.0)
 
 
+def aisle_warehouse(side: float = 200.0, res: float = 0.05):
+    """A ``side`` x ``side`` m warehouse at ``res`` m: racks 1.2 m deep in rows 4 m apart (2.8 m
+    aisles), 40 m long with 4 m cross aisles between them, a 6 m clear border; no terrain.  The
+    start in one corner, the goal in the opposite one.
+
+    Returns
+    -------
+    tuple
+        (occupancy values (n, n) int8, GridGeometry, TerrainModel, start, goal), n = side / res.
+    """
+    n = int(round(side / res))
+    cells = lambda metres: int(round(metres / res))  # noqa: E731
+    geometry = GridGeometry(n, n, res, (0.0, 0.0))
+    occ = np.zeros((n, n), dtype=np.int8)
+    border, depth, pitch, length, cross = 6.0, 1.2, 4.0, 40.0, 4.0
+    y = border
+    while y + depth < side - border:
+        x = border
+        while x + length <= side - border:
+            occ[cells(y):cells(y + depth), cells(x):cells(x + length)] = 100
+            x += length + cross
+        y += pitch
+    return occ, geometry, TerrainModel(), (2.0, 2.0, 0.0), (side - 2.0, side - 2.0)
+
+
 def terrain_field(side: float, res: float = 0.05, seed: int = 2019):
     """A ``side`` x ``side`` m field at ``res`` m: scattered obstacles and terrain polygons, at the
     density of ``field_100m`` whatever the size, and two walls across it with one gap each (near the

@@ -43,7 +43,8 @@ the start.
 The loop runs compiled (:mod:`.kernels.astar`): it pops, tests and expands states on its own
 and returns to :class:`_KernelSearch` for what only Python decides exactly (a footprint's sweep,
 obstacle polygons, a point within 1e-8 m of a terrain region's edge, shots, the goal's heading,
-the budget's check every 2,048 states), then resumes where it stopped.
+the budget's check every 2,048 states or fewer when the terrain is costly to test), then resumes
+where it stopped.
 
 Costs are kept as integers (micrometres, rounded up) so that equal-cost paths tie exactly
 and the order of exploration is reproducible.  Ties in f go to the deeper

@@ -4,7 +4,7 @@
 
 ===========  ==================================================================================
 ``EMPTY``    the open list is empty
-``CHECK``    time for the budget's check (every ``CHECK_EVERY`` states, and at the expansion
+``CHECK``    time for the budget's check (every ``CHECK_EVERY`` units of work, and at the expansion
              limit); the popped state waits in ``ctx[CUR]``
 ``GROW``     the state arrays or the heap are full: the caller enlarges them
 ``GOAL``     the state ``ctx[CUR]`` is in the goal region's box (the caller tests the heading)
@@ -50,7 +50,8 @@ N_FLOAT = 14
 
 INF = 1 << 62
 COST_SCALE = 1_000_000
-#: States between two budget checks: ~1-5 ms of work.
+#: Work between two budget checks: a state explored, or eight points tested against terrain or
+#: rasters, counts one; ~1-5 ms.
 CHECK_EVERY_STATES = 2048
 #: A heuristic value not known yet (a heuristic asked cell by cell).
 UNKNOWN = -1
@@ -203,6 +204,7 @@ def run(ctx, ip, fp, xs, ys, ms, parents, acts, costs, hf, hr, hid, best, h_of, 
                 for a in range(A):
                     free[a] = 1
             elif ip[I_COLLIDE]:
+                ctx[SINCE_CHECK] += (A * n_samples) // 8
                 for a in range(A):
                     for j in range(n_samples):
                         px[j] = rel[m, a, j, 0] + x
@@ -229,6 +231,8 @@ def run(ctx, ip, fp, xs, ys, ms, parents, acts, costs, hf, hr, hid, best, h_of, 
             elif t_flat == t_flat:  # not NaN: one cost all around
                 _one_cost_edges(t_flat, lengths, factors, edges)
             else:
+                # The budget's check comes after 2,048 units of work: a state, or eight terrain points.
+                ctx[SINCE_CHECK] += (A * (n_samples - 1)) // 8
                 exact = ip[I_COST] != 0 and n_samples - 1 <= 128 and primitive_edges(
                     m, x, y, rel, lengths, factors, mid, edges, COST_SCALE, t_default, region_cost, region_box,
                     region_rings, ring_vertices, vx, vy, bucket, bucket_start, bucket_regions, grids32, grids64,

@@ -131,17 +131,18 @@ def pack_terrain(terrain) -> PackedTerrain:
 
 
 def _pack(terrain) -> PackedTerrain:
+    """Vectorised: 20,000 regions pack in tens of milliseconds (a loop over them took 1.3 s, with
+    no look at a planning budget)."""
     import shapely
 
-    rings, starts, region_rings = [], [0], [0]
-    for region in terrain.regions:
-        for ring in (region.polygon.exterior, *region.polygon.interiors):
-            xy = np.asarray(ring.coords, dtype=np.float64)[:, :2]
-            rings.append(xy)
-            starts.append(starts[-1] + len(xy))
-        region_rings.append(len(rings))
-    xy = np.concatenate(rings) if rings else np.zeros((0, 2))
-    boxes = shapely.bounds(terrain._polygons).reshape(-1, 4).astype(np.float64)
+    polygons = terrain._polygons
+    rings, owner = shapely.get_rings(polygons, return_index=True)   # exterior first, then holes
+    xy, ring_of = shapely.get_coordinates(rings, return_index=True)
+    ring_vertices = np.zeros(len(rings) + 1, dtype=np.int64)
+    ring_vertices[1:] = np.cumsum(np.bincount(ring_of, minlength=len(rings)))
+    region_rings = np.zeros(len(polygons) + 1, dtype=np.int64)
+    region_rings[1:] = np.cumsum(np.bincount(owner, minlength=len(polygons)))
+    boxes = shapely.bounds(polygons).reshape(-1, 4).astype(np.float64)
     bucket, bucket_start, bucket_regions = _bucket_index(boxes)
     by_dtype = {np.float32: ([], []), np.float64: ([], [])}
     for values, grid in zip(terrain._values, terrain.cost_grids):
@@ -150,9 +151,9 @@ def _pack(terrain) -> PackedTerrain:
         by_dtype[dtype][1].append(grid.geometry)
     grids32, geometry32 = _concatenated(*by_dtype[np.float32], np.float32)
     grids64, geometry64 = _concatenated(*by_dtype[np.float64], np.float64)
+    xy = xy.reshape(-1, 2)
     return PackedTerrain(
-        float(terrain.default_cost), np.asarray(terrain._costs, dtype=np.float64), boxes,
-        np.array(region_rings, dtype=np.int64), np.array(starts, dtype=np.int64),
+        float(terrain.default_cost), np.asarray(terrain._costs, dtype=np.float64), boxes, region_rings, ring_vertices,
         np.ascontiguousarray(xy[:, 0]), np.ascontiguousarray(xy[:, 1]), bucket, bucket_start, bucket_regions,
         grids32, grids64, geometry32, geometry64,
         np.array([terrain.min_cost], dtype=np.float32), np.array([terrain.min_cost], dtype=np.float64))
@@ -185,12 +186,12 @@ def _bucket_index(boxes: np.ndarray):
     c1 = np.minimum(np.floor((boxes[:, 2] - x0) / cell).astype(np.int64), nx - 1)
     r0 = np.floor((boxes[:, 1] - y0) / cell).astype(np.int64)
     r1 = np.minimum(np.floor((boxes[:, 3] - y0) / cell).astype(np.int64), ny - 1)
-    owners, cells = [], []
-    for n in range(len(boxes)):
-        rr, cc = np.mgrid[r0[n]:r1[n] + 1, c0[n]:c1[n] + 1]
-        cells.append((rr * nx + cc).ravel())
-        owners.append(np.full(cells[-1].size, n, dtype=np.int64))
-    cells, owners = np.concatenate(cells), np.concatenate(owners)
+    # Every (region, bucket) pair of each region's span, without a loop over the regions.
+    width, height = c1 - c0 + 1, r1 - r0 + 1
+    counts = width * height
+    owners = np.repeat(np.arange(len(boxes), dtype=np.int64), counts)
+    k = np.arange(owners.size, dtype=np.int64) - np.repeat(np.cumsum(counts) - counts, counts)
+    cells = (r0[owners] + k // width[owners]) * nx + c0[owners] + k % width[owners]
     order = np.argsort(cells, kind="stable")
     start = np.zeros(nx * ny + 1, dtype=np.int64)
     np.add.at(start, cells + 1, 1)
