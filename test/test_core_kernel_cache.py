@@ -3,8 +3,8 @@ directory instead of beside the source (issue 19, item 3; ``kernels.cache_direct
 docs/setup.md, "Compiled kernels").
 
 One subprocess: a copy of the package made read-only, HOME pointing into a fresh temporary
-directory (so the kernels are compiled cold: this test takes as long as one compilation), and
-``python -m terrain_planner plan --json`` run from it.  Root ignores permission bits, so a child of
+directory whose cache holds this process's kernels but one, and ``python -m terrain_planner plan
+--json`` run from it, then that one kernel (compiled and saved in HOME's cache).  Root ignores permission bits, so a child of
 root runs without the capabilities that let it (CAP_DAC_OVERRIDE, CAP_DAC_READ_SEARCH, CAP_FOWNER).
 """
 import ctypes
@@ -24,13 +24,18 @@ SCENARIO = ROOT / "config" / "scenarios" / "exp2_large_area.yaml"
 PR_CAPBSET_DROP = 24
 CAPS_THAT_IGNORE_PERMISSIONS = (1, 2, 3)   # CAP_DAC_OVERRIDE, CAP_DAC_READ_SEARCH, CAP_FOWNER
 
-#: Runs the command line from the copy; fails unless the package really came from there.
+#: Runs the command line from the copy (fails unless the package really came from there), then one
+#: kernel whose cache the test removed, so that it is compiled and saved where the copy keeps its cache.
 CHILD = """
 import sys
+import numpy as np
 import terrain_planner
 assert terrain_planner.__file__.startswith(sys.argv[1]), terrain_planner.__file__
 from terrain_planner.cli import main
-sys.exit(main(["plan", sys.argv[2], "--json"]))
+code = main(["plan", sys.argv[2], "--json"])
+from terrain_planner.kernels.geometry import pairwise_sum
+assert pairwise_sum(np.ones(3), 0, 3) == 3.0
+sys.exit(code)
 """
 
 
@@ -50,7 +55,14 @@ def _without_root_overrides() -> None:
 
 
 def test_a_read_only_install_plans_and_caches_its_kernels_in_the_users_cache():
-    """~/.cache/terrain_planner/numba-<hash of the kernel sources>/, nothing in the tree."""
+    """~/.cache/terrain_planner/numba-<hash of the kernel sources>/, nothing in the tree.
+
+    The user's cache starts as a copy of this process's, less one kernel: the child loads the rest
+    (a cold compile of everything would take ~20 s) and must compile and save that one there.
+    """
+    from terrain_planner import kernels
+
+    kernels.warm_up()
     base = Path(tempfile.mkdtemp(prefix="tp_readonly_"))
     site, home = base / "site", base / "home"
     copy = site / "terrain_planner"
@@ -58,7 +70,10 @@ def test_a_read_only_install_plans_and_caches_its_kernels_in_the_users_cache():
         shutil.copytree(Path(terrain_planner.__file__).parent, copy,
                         ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
         _set_tree_mode(site, 0o555, 0o444)
-        home.mkdir()
+        seeded = home / ".cache" / "terrain_planner" / kernels.cache_directory().name
+        shutil.copytree(kernels.cache_directory(), seeded)
+        for stale in seeded.glob("geometry.pairwise_sum-*"):
+            stale.unlink()
         env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "XDG_CACHE_HOME")}
         env.update(HOME=str(home), PYTHONPATH=os.pathsep.join(filter(None, [str(site), env.get("PYTHONPATH")])))
         extra = dict(preexec_fn=_without_root_overrides) if os.geteuid() == 0 else {}
@@ -69,7 +84,7 @@ def test_a_read_only_install_plans_and_caches_its_kernels_in_the_users_cache():
         assert out["found"] and out["kernels_warm_up_s"] > 0.0
         assert not [p for p in copy.rglob("*") if p.suffix in (".nbi", ".nbc")], "wrote into the read-only tree"
         cached = list(home.rglob("*.nbi"))
-        assert cached, f"no numba cache under {home}: {sorted(str(p) for p in home.rglob('*'))[:20]}"
+        assert list(seeded.glob("geometry.pairwise_sum-*.nbi")), f"not saved in {seeded}: {sorted(seeded.iterdir())[:20]}"
         assert all(p.parent.parent == home / ".cache" / "terrain_planner" and p.parent.name.startswith("numba-")
                    for p in cached), cached
     finally:
