@@ -34,10 +34,15 @@ def _terrain(rng, n=40, holes=True):
     return TerrainModel(regions, [grid32, grid64], default_cost=1.5)
 
 
-@pytest.mark.parametrize("n", list(range(1, 140)) + [255, 256, 257, 1000, 4097, 12345])
+@pytest.mark.parametrize("n", list(range(1, 140)) + [255, 256, 257, 1000, 4097, 8192, 12345])
 def test_pairwise_sum_is_numpys_sum(n):
+    """Bit for bit up to numpy's buffer of 8,192 values; beyond it numpy 1.26 adds buffer by buffer
+    (numpy 2 does not), so there only to rounding."""
     a = np.random.default_rng(n).uniform(0.0, 3.0, n)
-    assert pairwise_sum(a, 0, n) == a.sum()
+    if n <= 8192:
+        assert pairwise_sum(a, 0, n) == a.sum()
+    else:
+        assert pairwise_sum(a, 0, n) == pytest.approx(a.sum(), rel=1e-14, abs=0.0)
 
 
 def test_terrain_costs_are_shapelys_or_unsure_on_an_edge():
