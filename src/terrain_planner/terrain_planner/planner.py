@@ -27,7 +27,6 @@ from typing import Callable
 
 import numpy as np
 
-from . import kernels
 from .connections import ConnectionChecker
 from .errors import GridTooLarge, InvalidInput, NoPathFound, PlannerError
 from .footprint import FootprintChecker
@@ -164,7 +163,6 @@ class Planner:
         GoalInCollision, NoPathFound, PlanningTimeout, PlanningCanceled
         """
         s = self.settings
-        kernels.warm_up()  # compiled or loaded once per process, before any budget starts
         budget = Budget(s.max_planning_time, s.max_iterations, cancel, progress, started=started)
         request = self.check_inputs(world, start, goal)
         best, levels = self.search_levels(world, request, budget)

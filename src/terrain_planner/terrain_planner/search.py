@@ -65,6 +65,7 @@ from .collision import Collision, EdgeCost
 from .connections import ConnectionChecker
 from .errors import InvalidInput, NoPathFound, PlanningCanceled, PlanningTimeout
 from .heuristics import CostToGo
+from . import kernels
 from .kernels import astar as ka
 from .kernels.geometry import pack_rasters, pack_terrain
 from .space import CellGrid, GoalRegion
@@ -101,11 +102,15 @@ class Budget:
         [s].
     started : float, optional
         ``time.monotonic()`` when the budget began [s], if before now (the
-        request's world build counts against it); now by default.
+        request's world build counts against it); now by default, after
+        :func:`.kernels.warm_up` (the first budget of a process waits for it).
     """
 
     def __init__(self, max_time: float, max_expansions: int, cancel=None, progress=None,
                  progress_interval: float = 0.1, started: float | None = None) -> None:
+        # A plan's clock starts once the compiled kernels are ready (once per process): no budget
+        # pays for compiling or loading them.
+        kernels.warm_up()
         self.started = time.monotonic() if started is None else float(started)
         self.deadline = self.started + max_time
         self.max_time = max_time

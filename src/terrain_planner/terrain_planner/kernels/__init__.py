@@ -119,8 +119,8 @@ def is_warm() -> bool:
 
 def warm_up() -> float:
     """Compile (cold cache) or load (warm cache) every kernel, once per process, by planning on
-    tiny worlds; later calls return at once.  The planner calls it before a plan's time budget
-    starts, so that no budget pays for it.
+    tiny worlds; later calls return at once.  Every :class:`.search.Budget` calls it before its
+    clock starts, so that no plan's budget pays for it (the node and the CLI call it first).
 
     Returns
     -------
