@@ -133,6 +133,7 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from terrain_planner import kernels
 from terrain_planner.errors import PlannerError
 from terrain_planner.grids import GridGeometry
 from terrain_planner.planner import Planner
@@ -257,6 +258,9 @@ def run_plans(n: int, seed: int, log) -> dict:
     worst = {"overrun_s": -math.inf}              # wall clock, reported
     worst_cpu = {"overrun_s": -math.inf}          # planning thread's CPU time, judged
     wall_over_limit = 0
+    # As the node does when it starts: the compiled kernels are loaded (or compiled) before the
+    # first plan, whose CPU time would otherwise include it (0.5 s: the whole budget many times).
+    kernels.warm_up()
     trim_heap()
     rss = [(0, rss_kb())]            # after malloc_trim (see trim_heap)
     rss_raw = list(rss)              # before it
