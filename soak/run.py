@@ -654,7 +654,13 @@ def run_action(seconds: float, rate: float, log, log_dir: Path, node_allocator: 
     ctx, executor, node = _client_node(ns, "soak_action_client")
     latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     map_pub = node.create_publisher(OccupancyGridMsg, "map", latched)
-    client = ActionClient(node, ComputePathToPose, "compute_path_to_pose")
+    # The burst's responses (acceptances, results) come back faster than this process reads them
+    # while the node's compiled planning thread takes a core of its own: rclpy's default client
+    # queue of 10 lost 4-9 of 500 acceptances, which the node had all received and answered (its
+    # log holds 500 requests). A client that sends without waiting needs a queue for the burst.
+    burst = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+    client = ActionClient(node, ComputePathToPose, "compute_path_to_pose", goal_service_qos_profile=burst,
+                          result_service_qos_profile=burst)
     statuses: list[PlannerStatus] = []
     node.create_subscription(PlannerStatus, "planner_status", statuses.append, 1000)
     # Every goal's terminal states as the server announces them on the action's status topic: one each.
