@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 import shapely
-from shapely.geometry import Polygon, box
+from shapely.geometry import MultiPolygon, Polygon, box
 
 from terrain_planner.collision import EdgeCost
 from terrain_planner.connections import ConnectionChecker
@@ -34,15 +34,11 @@ def _terrain(rng, n=40, holes=True):
     return TerrainModel(regions, [grid32, grid64], default_cost=1.5)
 
 
-@pytest.mark.parametrize("n", list(range(1, 140)) + [255, 256, 257, 1000, 4097, 8192, 12345])
+@pytest.mark.parametrize("n", list(range(1, 140)) + [255, 256, 257, 1000, 4097, 8192, 9000, 12345, 30001])
 def test_pairwise_sum_is_numpys_sum(n):
-    """Bit for bit up to numpy's buffer of 8,192 values; beyond it numpy 1.26 adds buffer by buffer
-    (numpy 2 does not), so there only to rounding."""
+    """Bit for bit, numpy 1's buffers of 8,192 values included (numpy 2 sums a long array whole)."""
     a = np.random.default_rng(n).uniform(0.0, 3.0, n)
-    if n <= 8192:
-        assert pairwise_sum(a, 0, n) == a.sum()
-    else:
-        assert pairwise_sum(a, 0, n) == pytest.approx(a.sum(), rel=1e-14, abs=0.0)
+    assert pairwise_sum(a, 0, n) == a.sum()
 
 
 def test_terrain_costs_are_shapelys_or_unsure_on_an_edge():
@@ -145,3 +141,49 @@ def test_path_cost_refuses_a_pose_outside_the_bounds_and_says_when_it_is_unsure(
         python = ConnectionChecker(world, 0.9, 0.05)
         python._compiled = None
         assert checker.cost(poses) == python.cost(poses)
+
+
+def test_multi_part_empty_and_large_regions_cost_as_shapely_says():
+    """A region of several parts covers a point where one part does; an empty one covers nothing;
+    large regions among many small ones sit in the bucket every point looks in."""
+    rng = np.random.default_rng(9)
+    regions = [TerrainRegion(MultiPolygon([box(0, 0, 1, 1), box(4, 4, 5, 5)]), 5.0, "two parts"),
+               TerrainRegion(box(2, 2, 3, 3), 2.0, "between them"), TerrainRegion(Polygon(), 9.0, "empty"),
+               TerrainRegion(Polygon([(0, 0), (100, 99), (100, 100)]), 1.5, "long sliver")]
+    regions += [TerrainRegion(Polygon(c + rng.uniform(-0.3, 0.3, (3, 2))), 3.0, "") for c in rng.uniform(0, 100, (300, 2))]
+    terrain = TerrainModel(regions)
+    packed = pack_terrain(terrain)
+    assert packed.compilable and packed.bucket_start[-1] - packed.bucket_start[-2] >= 1   # the sliver is large
+    xs = np.r_[0.5, 2.5, 4.5, rng.uniform(-1, 101, 20_000)]
+    ys = np.r_[0.5, 2.5, 4.5, rng.uniform(-1, 101, 20_000)]
+    out = np.empty(len(xs))
+    costs_at_points(xs, ys, out, *packed.arrays())
+    sure = ~np.isnan(out)
+    assert sure[:3].all() and list(out[:3]) == [5.0, 2.0, 5.0]
+    assert np.array_equal(out[sure], terrain.cost_at(xs[sure], ys[sure]))
+
+
+def test_the_expansion_limit_lets_the_last_counted_state_finish():
+    """The limit is checked before a state is counted, as before the kernel: with room for one
+    state, a start inside the goal region is a path."""
+    from terrain_planner.heuristics import build_heuristic
+    from terrain_planner.search import Budget, astar
+    from terrain_planner.space import GoalRegion
+    from terrain_planner.vehicle import Lattice, VehicleParams
+
+    world = World((0.0, 0.0, 10.0, 10.0))
+    lattice = Lattice(VehicleParams(), 1)
+    goal = GoalRegion(5.0, 5.0, 0.5)
+    h = build_heuristic("none", world, lattice, goal)
+    outcome = astar(world, lattice, goal, h, (5.1, 5.0, 0.0), Budget(5.0, 1))
+    assert outcome.explored == 1 and len(outcome.states) == 1
+
+
+def test_a_word_needs_one_length_a_segment():
+    from terrain_planner.errors import InvalidInput
+    from terrain_planner.steering._geometry import sample_word, walk_word
+
+    with pytest.raises(InvalidInput, match="needs as many lengths"):
+        sample_word((0.0, 0.0, 0.0), "LS", (1.0,), 0.5, 0.1)
+    with pytest.raises(InvalidInput, match="needs as many lengths"):
+        walk_word((0.0, 0.0, 0.0), "L", (1.0, 2.0), 0.5, 0.1)

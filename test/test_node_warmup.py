@@ -16,10 +16,11 @@ LOGGED = re.compile(r"compiled kernels loaded in \d+\.\d\d s, ")
 
 @pytest.fixture
 def cold_flag(monkeypatch):
-    """``kernels.is_warm()`` false for the test: its event replaced by a fresh one."""
+    """``kernels.is_warm()`` false for the test: its events replaced by fresh ones."""
     from terrain_planner import kernels
 
-    monkeypatch.setattr(kernels, "_warm", type(kernels._warm)())
+    monkeypatch.setattr(kernels, "_done", type(kernels._done)())
+    monkeypatch.setattr(kernels, "_warming", type(kernels._warming)())
     return kernels
 
 

@@ -145,8 +145,11 @@ class EdgeCost:
         """:meth:`.terrain.TerrainModel.cost_at` of points [m], compiled
         (:func:`.kernels.geometry.costs_at_points`); the few within 1e-8 m of a region's edge by
         shapely."""
+        packed = pack_terrain(self.terrain)
+        if not packed.compilable:
+            return self.terrain.cost_at(xs, ys)
         out = np.empty(len(xs))
-        if costs_at_points(np.ascontiguousarray(xs), np.ascontiguousarray(ys), out, *pack_terrain(self.terrain).arrays()):
+        if costs_at_points(np.ascontiguousarray(xs), np.ascontiguousarray(ys), out, *packed.arrays()):
             unsure = np.isnan(out)
             out[unsure] = self.terrain.cost_at(xs[unsure], ys[unsure])
         return out

@@ -28,6 +28,7 @@ import math
 import numpy as np
 
 from .collision import Collision, EdgeCost
+from .errors import InvalidInput
 from .kernels.geometry import pack_rasters, pack_terrain, path_cost, points_blocked
 from .steering import SteeringPath
 from .vehicle import MotionModel
@@ -105,7 +106,7 @@ class ConnectionChecker:
         # Where one cost holds all around a cell (the search's flat-cost map), no point test is needed.
         self.edge_cost = EdgeCost(world, self.reach, check)
         self._compiled = None
-        if footprint is None and world.obstacle_union is None:
+        if footprint is None and world.obstacle_union is None and pack_terrain(world.terrain).compilable:
             # A point robot among rasters: the whole of cost() in one kernel call.
             rasters, flat = pack_rasters(world), self.edge_cost.flat
             grid = lambda m: np.array([*m.origin, m.cell, m.nx, m.ny], dtype=float)  # noqa: E731
@@ -173,6 +174,8 @@ class ConnectionChecker:
             self.free += 1
             return 0.0
         if self._compiled is not None:
+            if directions is not None and len(directions) != len(poses) - 1:
+                raise InvalidInput(f"directions must be one per piece: {len(directions)} for {len(poses)} poses")
             total = path_cost(np.ascontiguousarray(poses, dtype=np.float64), math.nan if length is None else length,
                               _NO_DIRECTIONS if directions is None else np.ascontiguousarray(directions, dtype=np.int64),
                               self._reverse_factor, self._cusp, max(1, int(self.reach / self.spacing)), *self._compiled)

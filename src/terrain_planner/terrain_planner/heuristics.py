@@ -302,6 +302,13 @@ def wavefront(grid: CellGrid, t: np.ndarray, goal_nodes: np.ndarray, moves, step
     """
     K, nx, ny = grid.n_headings, grid.nx, grid.ny
     from_heading, move_di, move_dj = (np.ascontiguousarray(a, dtype=np.int64) for a in moves)
+    if not (from_heading.ndim == 2 and from_heading.shape[1] == K and move_di.shape == from_heading.shape
+            and move_dj.shape == from_heading.shape):  # the kernel indexes them [move, heading]
+        raise InvalidInput(f"wavefront moves must be three (M, {K}) arrays, got shapes {from_heading.shape}, "
+                           f"{move_di.shape}, {move_dj.shape}")
+    if from_heading.size and (from_heading.min() < 0 or from_heading.max() >= K):
+        raise InvalidInput(f"wavefront moves' start headings must lie in [0, {K}), got "
+                           f"{from_heading.min()} .. {from_heading.max()}")
     factor = np.ones(from_heading.shape[0]) if factors is None else np.asarray(factors, dtype=float)
     if factor.shape != (from_heading.shape[0],) or not (factor >= 1).all():
         raise InvalidInput(f"wavefront factors must be one number >= 1 per move, got {factors!r}")

@@ -131,6 +131,15 @@ class Budget:
 
     def check(self) -> None:
         """Raise if the plan must stop now."""
+        self.check_clock()
+        if self.expansions >= self.max_expansions:
+            raise PlanningTimeout(
+                f"expansion budget of {self.max_expansions} states ran out; raise max_iterations",
+                explored_states=self.expansions, generated_states=self.generated)
+
+    def check_clock(self) -> None:
+        """Raise if the plan was cancelled or its time ran out (not its expansions): for work on a
+        state already counted, which the expansion limit, checked before counting, let through."""
         if self.cancel is not None and self.cancel.is_set():
             raise PlanningCanceled(cancel_reason(self.cancel), explored_states=self.expansions,
                                    generated_states=self.generated)
@@ -142,10 +151,6 @@ class Budget:
             raise PlanningTimeout(
                 f"planning time budget of {self.max_time:.3f} s ran out after exploring "
                 f"{self.expansions} states; raise max_planning_time or lower max_resolution",
-                explored_states=self.expansions, generated_states=self.generated)
-        if self.expansions >= self.max_expansions:
-            raise PlanningTimeout(
-                f"expansion budget of {self.max_expansions} states ran out; raise max_iterations",
                 explored_states=self.expansions, generated_states=self.generated)
 
 
@@ -363,7 +368,8 @@ class _KernelSearch:
         budget.check()
         rasters = pack_rasters(world)
         self.rasters = (rasters.bounds, rasters.padded, rasters.geometry)
-        self.packed_terrain = pack_terrain(terrain).arrays()
+        packed = pack_terrain(terrain)
+        self.packed_terrain = packed.arrays()
         n_samples = self.rel.shape[2]
         ip = np.zeros(ka.N_INT, dtype=np.int64)
         ip[[ka.I_NX, ka.I_NY, ka.I_K, ka.I_D, ka.I_A]] = grid.nx, grid.ny, K, D, A
@@ -376,7 +382,7 @@ class _KernelSearch:
         # The kernel tests collisions of a point robot against rasters itself; a footprint's sweep
         # and obstacle polygons are asked of Python (shapely), as is a point near a region's edge.
         ip[ka.I_COLLIDE] = footprint is None and world.obstacle_union is None
-        ip[ka.I_COST] = True
+        ip[ka.I_COST] = packed.compilable
         ip[ka.I_NSAMPLES] = n_samples
         fp = np.zeros(ka.N_FLOAT)
         fp[[ka.F_X0, ka.F_Y0, ka.F_DX]] = grid.origin[0], grid.origin[1], grid.dx
@@ -456,7 +462,12 @@ class _KernelSearch:
             if event == ka.GROW:
                 self._grow()
                 continue
-            budget.check()
+            # The kernel asks for the expansion limit (CHECK) before it counts a state, as the
+            # limit always was; the other events come for a state already counted.
+            if event == ka.CHECK:
+                budget.check()
+            else:
+                budget.check_clock()
             sid = int(ctx[ka.CUR])
             if event == ka.GOAL:
                 done = self._at_goal(sid)
@@ -526,6 +537,8 @@ class _KernelSearch:
                 ex = float(self.ends[m, a, 0]) + x
                 ey = float(self.ends[m, a, 1]) + y
                 self.t_end[a] = float(self.terrain.cost_at(np.array([ex]), np.array([ey]))[0])
+        # Answered: a later event of the same state (its successors' needs) must not redo these.
+        ctx[ka.NEED_FREE] = ctx[ka.NEED_EDGES] = ctx[ka.NEED_H] = ctx[ka.NEED_T] = 0
 
     def _grow(self) -> None:
         """Twice the room for states and open-list entries."""

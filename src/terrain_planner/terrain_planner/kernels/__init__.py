@@ -10,9 +10,9 @@ Compilation.  :func:`jit` compiles with ``cache=True`` into one directory per ve
 sources (:func:`cache_directory`): ``kernels/__pycache__/numba-<hash>/`` beside the source, or,
 where the install tree is read-only, ``$XDG_CACHE_HOME`` (``~/.cache``)
 ``/terrain_planner/numba-<hash>/``, or ``$NUMBA_CACHE_DIR/terrain_planner/numba-<hash>/`` when
-that is set.  The hash covers every kernel source file and numba's version: numba itself checks
-only the file of the function it loads, so a kernel inlined from a changed file would otherwise
-come back stale.  (No kernel recurses: numba's cache cannot reload a recursive function; one
+that is set.  The hash covers every kernel source file and numba's and numpy's versions: numba
+itself checks only the file of the function it loads, so a kernel inlined from a changed file
+would otherwise come back stale.  (No kernel recurses: numba's cache cannot reload a recursive function; one
 that did segfaulted here on its second process.)  A process loads the cached code at the first
 call; :func:`warm_up` makes that call on tiny worlds, so that a node pays it when it starts, not
 on its first goal.
@@ -33,7 +33,10 @@ _HERE = Path(__file__).resolve().parent
 
 
 def _source_hash() -> str:
-    digest = hashlib.sha256(numba.__version__.encode())
+    import numpy
+
+    # numpy's version too: a kernel reads it when compiled (kernels.geometry's summation).
+    digest = hashlib.sha256(f"{numba.__version__} {numpy.__version__}".encode())
     for path in sorted(_HERE.glob("*.py")):
         digest.update(path.name.encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()[:16]
@@ -98,29 +101,44 @@ jit = numba.njit(cache=True, nogil=True)
 jit_inline = numba.njit(cache=True, nogil=True, inline="always")
 
 
+#: Another version's cache directory older than this is removed after the warm-up [s]: an
+#: upgrade leaves its predecessor's behind, while two installs that share a user's cache and
+#: start within it keep each other's.
+STALE_CACHE_AGE = 7 * 24 * 3600.0
+
+
 def _prune_stale_caches() -> None:
-    """Remove the cache directories of other versions of the kernels beside this one (an upgrade
-    leaves its predecessor's behind); one in use elsewhere only costs that process a compile."""
+    """Remove the cache directories of other versions of the kernels beside this one, once not
+    used for :data:`STALE_CACHE_AGE` (a process loading from one only costs itself a compile)."""
     import shutil
 
+    now = time.time()
     for stale in _CACHE_DIRECTORY.parent.glob("numba-*"):
-        if stale != _CACHE_DIRECTORY and stale.is_dir():
+        try:
+            old = now - stale.stat().st_mtime > STALE_CACHE_AGE
+        except OSError:
+            continue
+        if stale != _CACHE_DIRECTORY and stale.is_dir() and old:
             shutil.rmtree(stale, ignore_errors=True)
 
 
 _lock = threading.RLock()
-_warm = threading.Event()
+#: Set while the thread holding ``_lock`` warms up (its own plans' budgets then go on), and once
+#: the kernels are ready; other threads wait on the lock until they are.
+_warming = threading.Event()
+_done = threading.Event()
 
 
 def is_warm() -> bool:
-    """Whether :func:`warm_up` has run (or is running) in this process."""
-    return _warm.is_set()
+    """Whether :func:`warm_up` has finished in this process."""
+    return _done.is_set()
 
 
 def warm_up() -> float:
     """Compile (cold cache) or load (warm cache) every kernel, once per process, by planning on
-    tiny worlds; later calls return at once.  Every :class:`.search.Budget` calls it before its
-    clock starts, so that no plan's budget pays for it (the node and the CLI call it first).
+    tiny worlds; later calls return at once, and calls from other threads meanwhile wait for it.
+    Every :class:`.search.Budget` calls it before its clock starts, so that no plan's budget pays
+    for it (the node and the CLI call it first).
 
     Returns
     -------
@@ -128,16 +146,18 @@ def warm_up() -> float:
         Seconds this call took [s].
     """
     started = time.perf_counter()
-    if not _warm.is_set():
-        with _lock:
-            if not _warm.is_set():
-                _warm.set()  # first: the tiny plans below call warm_up too
-                try:
-                    from .warm import plan_tiny_worlds
+    if _done.is_set():
+        return time.perf_counter() - started
+    with _lock:
+        if _done.is_set() or _warming.is_set():  # ready, or the tiny plans' own budgets
+            return time.perf_counter() - started
+        _warming.set()
+        try:
+            from .warm import plan_tiny_worlds
 
-                    plan_tiny_worlds()
-                    _prune_stale_caches()
-                except BaseException:
-                    _warm.clear()
-                    raise
+            plan_tiny_worlds()
+            _done.set()
+        finally:
+            _warming.clear()
+    _prune_stale_caches()
     return time.perf_counter() - started

@@ -84,7 +84,8 @@ class PackedTerrain:
     bucket : numpy.ndarray
         (5,) origin x, origin y [m], cell [m], columns, rows of the region index.
     bucket_start, bucket_regions : numpy.ndarray
-        Regions whose box meets bucket b: ``bucket_regions[bucket_start[b]:bucket_start[b + 1]]``.
+        Regions whose box meets bucket b: ``bucket_regions[bucket_start[b]:bucket_start[b + 1]]``;
+        the bucket after the grid's holds the large regions, for every point.
     grids32, grids64 : numpy.ndarray
         The cost grids' raw values, by dtype, row-major one after the other (a view when there is
         one of a dtype).
@@ -111,6 +112,9 @@ class PackedTerrain:
     geometry64: np.ndarray
     min_cost32: np.ndarray
     min_cost64: np.ndarray
+    #: Whether the kernels can test this terrain (every region part a polygon, the grids float32
+    #: or float64); else the callers ask the terrain model.
+    compilable: bool = True
 
     def arrays(self) -> tuple:
         """The arguments every terrain kernel takes, in order."""
@@ -132,17 +136,22 @@ def pack_terrain(terrain) -> PackedTerrain:
 
 def _pack(terrain) -> PackedTerrain:
     """Vectorised: 20,000 regions pack in tens of milliseconds (a loop over them took 1.3 s, with
-    no look at a planning budget)."""
+    no look at a planning budget).  A region of several parts is one region per part, each with
+    its cost (a point is covered by a multi-part region where one of its parts covers it)."""
     import shapely
 
-    polygons = terrain._polygons
-    rings, owner = shapely.get_rings(polygons, return_index=True)   # exterior first, then holes
+    parts, owner_region = shapely.get_parts(terrain._polygons, return_index=True)
+    # Only polygons are tested here; anything else (a collection with lines in it) is shapely's,
+    # as are grids of a float type numpy divides in another precision.
+    compilable = bool((shapely.get_type_id(parts) == 3).all()) and all(
+        v.dtype in (np.dtype(np.float32), np.dtype(np.float64)) for v in terrain._values)
+    rings, owner = shapely.get_rings(parts, return_index=True)   # exterior first, then holes
     xy, ring_of = shapely.get_coordinates(rings, return_index=True)
     ring_vertices = np.zeros(len(rings) + 1, dtype=np.int64)
     ring_vertices[1:] = np.cumsum(np.bincount(ring_of, minlength=len(rings)))
-    region_rings = np.zeros(len(polygons) + 1, dtype=np.int64)
-    region_rings[1:] = np.cumsum(np.bincount(owner, minlength=len(polygons)))
-    boxes = shapely.bounds(polygons).reshape(-1, 4).astype(np.float64)
+    region_rings = np.zeros(len(parts) + 1, dtype=np.int64)
+    region_rings[1:] = np.cumsum(np.bincount(owner, minlength=len(parts)))
+    boxes = shapely.bounds(parts).reshape(-1, 4).astype(np.float64)
     bucket, bucket_start, bucket_regions = _bucket_index(boxes)
     by_dtype = {np.float32: ([], []), np.float64: ([], [])}
     for values, grid in zip(terrain._values, terrain.cost_grids):
@@ -153,10 +162,10 @@ def _pack(terrain) -> PackedTerrain:
     grids64, geometry64 = _concatenated(*by_dtype[np.float64], np.float64)
     xy = xy.reshape(-1, 2)
     return PackedTerrain(
-        float(terrain.default_cost), np.asarray(terrain._costs, dtype=np.float64), boxes, region_rings, ring_vertices,
-        np.ascontiguousarray(xy[:, 0]), np.ascontiguousarray(xy[:, 1]), bucket, bucket_start, bucket_regions,
-        grids32, grids64, geometry32, geometry64,
-        np.array([terrain.min_cost], dtype=np.float32), np.array([terrain.min_cost], dtype=np.float64))
+        float(terrain.default_cost), np.asarray(terrain._costs, dtype=np.float64)[owner_region], boxes, region_rings,
+        ring_vertices, np.ascontiguousarray(xy[:, 0]), np.ascontiguousarray(xy[:, 1]), bucket, bucket_start,
+        bucket_regions, grids32, grids64, geometry32, geometry64,
+        np.array([terrain.min_cost], dtype=np.float32), np.array([terrain.min_cost], dtype=np.float64), compilable)
 
 
 def _concatenated(arrays, geometries, dtype):
@@ -170,32 +179,45 @@ def _concatenated(arrays, geometries, dtype):
     return (np.concatenate([a.reshape(-1) for a in arrays]) if arrays else np.zeros(0, dtype=dtype)), rows
 
 
+#: A region whose box spans more buckets than this is kept in the last bucket, which every point
+#: looks in: a few large regions among many small ones must not fill memory with their spans.
+LARGE_REGION_BUCKETS = 64
+
+
 def _bucket_index(boxes: np.ndarray):
     """A uniform grid over the regions' boxes: about as many buckets as regions (at most 1024 a
-    side), each listing the regions whose box meets it."""
-    if not len(boxes):
-        return np.array([0.0, 0.0, 1.0, 1, 1]), np.zeros(2, dtype=np.int64), np.zeros(0, dtype=np.int64)
-    x0, y0 = boxes[:, 0].min(), boxes[:, 1].min()
-    x1, y1 = boxes[:, 2].max(), boxes[:, 3].max()
+    side), each listing the regions whose box meets it, and one last bucket of the large regions
+    (:data:`LARGE_REGION_BUCKETS`), which every point looks in.  Empty regions are in none."""
+    real = ~np.isnan(boxes).any(axis=1)
+    if not real.any():
+        return np.array([0.0, 0.0, 1.0, 1, 1]), np.zeros(3, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    ids = np.flatnonzero(real)
+    b = boxes[ids]
+    x0, y0 = b[:, 0].min(), b[:, 1].min()
+    x1, y1 = b[:, 2].max(), b[:, 3].max()
     side = max(x1 - x0, y1 - y0, 1e-6)
-    typical = float(np.median(np.maximum(boxes[:, 2] - boxes[:, 0], boxes[:, 3] - boxes[:, 1])))
-    cell = max(typical, side / 1024, side / max(1.0, math.sqrt(len(boxes))) / 4, 1e-6)
+    typical = float(np.median(np.maximum(b[:, 2] - b[:, 0], b[:, 3] - b[:, 1])))
+    cell = max(typical, side / 1024, side / max(1.0, math.sqrt(len(b))) / 4, 1e-6)
     nx = max(1, math.ceil((x1 - x0) / cell) + 1)
     ny = max(1, math.ceil((y1 - y0) / cell) + 1)
-    c0 = np.floor((boxes[:, 0] - x0) / cell).astype(np.int64)
-    c1 = np.minimum(np.floor((boxes[:, 2] - x0) / cell).astype(np.int64), nx - 1)
-    r0 = np.floor((boxes[:, 1] - y0) / cell).astype(np.int64)
-    r1 = np.minimum(np.floor((boxes[:, 3] - y0) / cell).astype(np.int64), ny - 1)
-    # Every (region, bucket) pair of each region's span, without a loop over the regions.
+    c0 = np.floor((b[:, 0] - x0) / cell).astype(np.int64)
+    c1 = np.minimum(np.floor((b[:, 2] - x0) / cell).astype(np.int64), nx - 1)
+    r0 = np.floor((b[:, 1] - y0) / cell).astype(np.int64)
+    r1 = np.minimum(np.floor((b[:, 3] - y0) / cell).astype(np.int64), ny - 1)
     width, height = c1 - c0 + 1, r1 - r0 + 1
     counts = width * height
-    owners = np.repeat(np.arange(len(boxes), dtype=np.int64), counts)
+    large = counts > LARGE_REGION_BUCKETS
+    counts[large] = 0
+    # Every (region, bucket) pair of each small region's span, without a loop over the regions.
+    owners = np.repeat(np.arange(len(b), dtype=np.int64), counts)
     k = np.arange(owners.size, dtype=np.int64) - np.repeat(np.cumsum(counts) - counts, counts)
     cells = (r0[owners] + k // width[owners]) * nx + c0[owners] + k % width[owners]
+    cells = np.concatenate([cells, np.full(int(large.sum()), nx * ny, dtype=np.int64)])
+    owners = np.concatenate([owners, np.flatnonzero(large)])
     order = np.argsort(cells, kind="stable")
-    start = np.zeros(nx * ny + 1, dtype=np.int64)
+    start = np.zeros(nx * ny + 2, dtype=np.int64)
     np.add.at(start, cells + 1, 1)
-    return np.array([x0, y0, cell, nx, ny]), np.cumsum(start), owners[order]
+    return np.array([x0, y0, cell, nx, ny]), np.cumsum(start), ids[owners[order]]
 
 
 @jit_inline
@@ -256,6 +278,8 @@ def _ring_side(x, y, vx, vy, lo, hi):
 def _region_covers(n, x, y, region_rings, ring_vertices, vx, vy):
     """1 if region n covers the point, 0 if not, -1 when only the exact test can tell."""
     first = region_rings[n]
+    if first == region_rings[n + 1]:
+        return 0  # an empty polygon covers nothing
     side = _ring_side(x, y, vx, vy, ring_vertices[first], ring_vertices[first + 1])
     if side <= 0:
         return side
@@ -283,10 +307,11 @@ def cost_at_point(x, y, default_cost, region_cost, region_box, region_rings, rin
     within EDGE_EPS of it (ask :meth:`.terrain.TerrainModel.cost_at`)."""
     best = -1.0
     if len(region_cost):
+        nbx, nby = int(bucket[3]), int(bucket[4])
         c = math.floor((x - bucket[0]) / bucket[2])
         r = math.floor((y - bucket[1]) / bucket[2])
-        if c >= 0 and r >= 0 and c < int(bucket[3]) and r < int(bucket[4]):
-            b = r * int(bucket[3]) + c
+        inside = c >= 0 and r >= 0 and c < nbx and r < nby
+        for b in (r * nbx + c if inside else nbx * nby, nbx * nby):  # the point's bucket, the large regions'
             for k in range(bucket_start[b], bucket_start[b + 1]):
                 n = bucket_regions[k]
                 if region_cost[n] <= best:
@@ -298,6 +323,8 @@ def cost_at_point(x, y, default_cost, region_cost, region_box, region_rings, rin
                     return math.nan
                 if covers:
                     best = region_cost[n]
+            if not inside:
+                break
     for i in range(geometry32.shape[0]):
         best = max(best, _grid_cost(x, y, grids32, geometry32, i, min_cost32))
     for i in range(geometry64.shape[0]):
@@ -386,12 +413,29 @@ def _block_sum(a, lo, n):
     return res
 
 
+#: numpy before 2.0 reduces a long array in buffers of 8,192 values, added one after the other;
+#: numpy 2 sums it whole.  Read when the kernel is compiled (the cache is per numpy version).
+_NUMPY_BUFFER = 8192 if int(np.__version__.split(".")[0]) < 2 else 0
+
+
 @jit
 def pairwise_sum(a, lo, n):
-    """numpy's sum of ``a[lo:lo + n]`` for a contiguous float64 array: its pairwise summation
-    (blocks of 128, eight accumulators, halves cut at a multiple of 8), so that a compiled total
-    rounds as ``ndarray.sum``.  Its recursion runs on an explicit stack: numba's cache cannot
-    reload a recursive function (it segfaulted here)."""
+    """numpy's sum of ``a[lo:lo + n]`` for a contiguous float64 array, so that a compiled total
+    rounds as ``ndarray.sum``: its pairwise summation (:func:`_tree_sum`), buffer by buffer on
+    numpy 1."""
+    if _NUMPY_BUFFER and n > _NUMPY_BUFFER:
+        total = 0.0
+        for first in range(lo, lo + n, _NUMPY_BUFFER):
+            total += _tree_sum(a, first, min(_NUMPY_BUFFER, lo + n - first))
+        return total
+    return _tree_sum(a, lo, n)
+
+
+@jit
+def _tree_sum(a, lo, n):
+    """numpy's pairwise summation of ``a[lo:lo + n]`` (blocks of 128, eight accumulators, halves
+    cut at a multiple of 8).  Its recursion runs on an explicit stack: numba's cache cannot reload
+    a recursive function (it segfaulted here)."""
     if n <= 128:
         return _block_sum(a, lo, n)
     starts = np.empty(128, dtype=np.int64)

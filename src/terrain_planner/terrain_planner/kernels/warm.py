@@ -34,7 +34,8 @@ def plan_tiny_worlds() -> None:
     terrain = TerrainModel([TerrainRegion(box(1.0, 1.0, 2.5, 2.5), 3.0, "mud")], [grid32, grid64])
     worlds = [World(None, occupancy=OccupancyGrid(occupancy, geometry), terrain=terrain),
               World((0.0, 0.0, 6.0, 6.0), [box(2.8, 2.0, 3.2, 4.0)], terrain=terrain)]
-    base = PlannerSettings(max_planning_time=30.0, max_resolution=2)
+    # No time limit: a slow computer's cold compile may take minutes, inside these plans' budgets.
+    base = PlannerSettings(max_planning_time=1e9, max_resolution=2)
     settings = [base, dataclasses.replace(base, paper_mode=True), dataclasses.replace(base, cost_model="paper_eq5"),
                 dataclasses.replace(base, motion_model="reeds_shepp", vehicle=VehicleParams(footprint=_FOOTPRINT))]
     # Each kernel's argument types come from the world and the settings together: a map and

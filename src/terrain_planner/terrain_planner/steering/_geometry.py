@@ -227,6 +227,7 @@ def sample_word(start, word: str, lengths, rho: float, spacing) -> Samples:
         Every junction a pose, the last bit for bit the closed-form end.
     """
     spacing = check_positive(spacing, "spacing", "m")
+    _check_word(word, lengths)
     # Compiled (kernels.sampling.sample_word): the arithmetic of the numpy version it replaced.
     poses, curvature, directions = _sample_word(np.asarray(start, dtype=float), _steers(word),
                                                 np.asarray(lengths, dtype=float), float(rho), spacing)
@@ -238,8 +239,16 @@ def walk_word(start, word: str, lengths, rho: float, step: float) -> np.ndarray:
     included, its segments forward or in reverse (signed ``lengths`` [m], as :func:`sample_word`);
     each in closed form from the segment's start (compiled: :func:`.kernels.sampling.walk_word`)."""
     step = check_positive(step, "step", "m")
+    _check_word(word, lengths)
     return _walk_word(np.asarray(start, dtype=float), _steers(word), np.asarray(lengths, dtype=float), float(rho),
                       step)
+
+
+def _check_word(word: str, lengths) -> None:
+    """One length per letter: the kernels index both by segment."""
+    if len(word) != len(lengths):
+        raise InvalidInput(f"a word of {len(word)} segments ({truncate(repr(word), 40)}) needs as many lengths, "
+                           f"got {len(lengths)}")
 
 
 def _steers(word: str) -> np.ndarray:
