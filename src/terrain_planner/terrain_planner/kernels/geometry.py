@@ -221,6 +221,26 @@ def _bucket_index(boxes: np.ndarray):
 
 
 @jit_inline
+def _padded_cell(x, y, geometry, r):
+    """(row, column) of raster r's padded array holding the point (x [m], y [m]): its border cell
+    for a point beyond the raster (``Raster._padded``'s clipped lookup)."""
+    w, h = int(geometry[r, _W]), int(geometry[r, _H])
+    c = math.floor((x - geometry[r, _OX]) / geometry[r, _RES]) + 1
+    rw = math.floor((y - geometry[r, _OY]) / geometry[r, _RES]) + 1
+    return (0 if rw < 0 else (h + 1 if rw > h + 1 else rw)), (0 if c < 0 else (w + 1 if c > w + 1 else c))
+
+
+@jit_inline
+def _in_rasters(x, y, padded, geometry):
+    """Whether any raster is true at the point (x [m], y [m]) (``Raster.at``)."""
+    for r in range(geometry.shape[0]):
+        rw, c = _padded_cell(x, y, geometry, r)
+        if padded[int(geometry[r, _OFFSET]) + rw * (int(geometry[r, _W]) + 2) + c]:
+            return True
+    return False
+
+
+@jit_inline
 def polyline_blocked(px, py, n, bounds, padded, geometry):
     """Whether the polyline through ``px[:n]``, ``py[:n]`` [m] leaves the bounds or touches a true
     cell of any raster (the rule of :meth:`.world.World.blocked_polylines` without polygons)."""
@@ -228,16 +248,11 @@ def polyline_blocked(px, py, n, bounds, padded, geometry):
         if not (px[j] >= bounds[0] and px[j] <= bounds[2] and py[j] >= bounds[1] and py[j] <= bounds[3]):
             return True
     for r in range(geometry.shape[0]):
-        ox, oy, res = geometry[r, _OX], geometry[r, _OY], geometry[r, _RES]
-        w, h, offset = int(geometry[r, _W]), int(geometry[r, _H]), int(geometry[r, _OFFSET])
-        stride = w + 2
+        offset, stride = int(geometry[r, _OFFSET]), int(geometry[r, _W]) + 2
         prev_c = -1
         prev_r = -1
         for j in range(n):
-            c = math.floor((px[j] - ox) / res) + 1
-            rw = math.floor((py[j] - oy) / res) + 1
-            c = 0 if c < 0 else (w + 1 if c > w + 1 else c)
-            rw = 0 if rw < 0 else (h + 1 if rw > h + 1 else rw)
+            rw, c = _padded_cell(px[j], py[j], geometry, r)
             if padded[offset + rw * stride + c]:
                 return True
             if j > 0 and (padded[offset + prev_r * stride + c] or padded[offset + rw * stride + prev_c]):
@@ -376,15 +391,8 @@ def points_blocked(xs, ys, bounds, clear_flags, clear_grid, padded, geometry, po
         row = math.floor((y - clear_grid[1]) / clear_grid[2])
         if 0 <= col < cnx and 0 <= row < cny and clear_flags[row * cnx + col] == 1:
             continue
-        for r in range(geometry.shape[0]):
-            res = geometry[r, _RES]
-            w, h = int(geometry[r, _W]), int(geometry[r, _H])
-            c = math.floor((x - geometry[r, _OX]) / res) + 1
-            rw = math.floor((y - geometry[r, _OY]) / res) + 1
-            c = 0 if c < 0 else (w + 1 if c > w + 1 else c)
-            rw = 0 if rw < 0 else (h + 1 if rw > h + 1 else rw)
-            if padded[int(geometry[r, _OFFSET]) + rw * (w + 2) + c]:
-                return 1
+        if _in_rasters(x, y, padded, geometry):
+            return 1
         if polygons:
             unsure = True
     return -1 if unsure else 0
@@ -600,17 +608,6 @@ def sampled_segments_blocked(x0, y0, x1, y1, frac, blocked, padded, geometry):
             continue
         dx, dy = x1[i] - x0[i], y1[i] - y0[i]
         for j in range(len(frac)):
-            px = x0[i] + frac[j] * dx
-            py = y0[i] + frac[j] * dy
-            for r in range(geometry.shape[0]):
-                res = geometry[r, _RES]
-                w, h = int(geometry[r, _W]), int(geometry[r, _H])
-                c = math.floor((px - geometry[r, _OX]) / res) + 1
-                rw = math.floor((py - geometry[r, _OY]) / res) + 1
-                c = 0 if c < 0 else (w + 1 if c > w + 1 else c)
-                rw = 0 if rw < 0 else (h + 1 if rw > h + 1 else rw)
-                if padded[int(geometry[r, _OFFSET]) + rw * (w + 2) + c]:
-                    blocked[i] = True
-                    break
-            if blocked[i]:
+            if _in_rasters(x0[i] + frac[j] * dx, y0[i] + frac[j] * dy, padded, geometry):
+                blocked[i] = True
                 break
