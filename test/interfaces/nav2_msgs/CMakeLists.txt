@@ -1,0 +1,24 @@
+# Test-only stand-in for Nav2's nav2_msgs (see ../README.md). Only the four interfaces the
+# terrain_planner node serves, and only their dependencies (Nav2's own package also needs
+# nav2_common and geographic_msgs, which the PyPI route lacks and these four do not use).
+cmake_minimum_required(VERSION 3.8)
+project(nav2_msgs)
+
+find_package(ament_cmake REQUIRED)
+find_package(rosidl_default_generators REQUIRED)
+find_package(std_msgs REQUIRED)
+find_package(geometry_msgs REQUIRED)
+find_package(nav_msgs REQUIRED)
+find_package(builtin_interfaces REQUIRED)
+find_package(action_msgs REQUIRED)
+
+rosidl_generate_interfaces(${PROJECT_NAME}
+  "action/ComputePathToPose.action"
+  "action/ComputePathThroughPoses.action"
+  "srv/IsPathValid.srv"
+  "srv/ClearEntireCostmap.srv"
+  DEPENDENCIES std_msgs geometry_msgs nav_msgs builtin_interfaces action_msgs
+)
+
+ament_export_dependencies(rosidl_default_runtime)
+ament_package()
