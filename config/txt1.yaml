@@ -54,3 +54,13 @@
     max_explored_markers: 5000
     # Also serve nav2_msgs' ComputePathToPose / ComputePathThroughPoses (auto: when Nav2 is installed).
     nav2_actions: auto
+    # Lifecycle: configure and activate at start (ros2 run); false under Nav2's lifecycle_manager.
+    autostart: true
+    # queue: a running plan finishes, the newest request waits (planner_server); latest: a newer one cancels it.
+    request_policy: queue
+    planner_ids: ["GridBased"]     # the planner_id values goals may name ("" = the first)
+    # Frames: plans in global_frame; the robot's pose from TF (global_frame <- robot_base_frame).
+    global_frame: map
+    robot_base_frame: base_link
+    transform_tolerance: 0.3
+    costmap_clear_service: global_costmap/clear_entirely_global_costmap

@@ -159,6 +159,13 @@ class Harness:
         assert self.spin_until(connected, 5.0), "planner node did not connect"
         return self.planner
 
+    def our_action(self, name):
+        """Full name of one of our (terrain_planner_msgs) actions: the standard name, or under
+        ``terrain_planner/`` when Nav2's types take it (nav2_msgs installed, nav2_actions auto)."""
+        served = {a.name: a.glue.package for a in self.planner.action_servers}
+        prefix = "" if served.get(name) == "terrain_planner_msgs" else "terrain_planner/"
+        return f"{self.namespace}/{prefix}{name}"
+
     def service(self, name):
         """Full name of one of the planner node's services, e.g. ``set_parameters``."""
         return f"{self.planner.get_fully_qualified_name()}/{name}"

@@ -10,7 +10,7 @@ import yaml
 
 from terrain_planner.errors import InvalidInput
 from terrain_planner.footprint import Footprint
-from terrain_planner.parameters import (PARAMETERS, MapOptions, check_values, defaults, map_options_from_values,
+from terrain_planner.parameters import (PARAMETERS, MapOptions, check_values, defaults, footprint_overrides_radius, map_options_from_values,
                                         markdown_table, settings_from_values, values_from_settings)
 from terrain_planner.settings import PlannerSettings
 from terrain_planner.scenario import load_scenario
@@ -48,7 +48,7 @@ def test_names_are_unique_and_types_are_ros_types():
     names = [p.name for p in PARAMETERS]
     assert len(names) == len(set(names))
     for p in PARAMETERS:
-        assert p.type_name in ("bool", "int", "double", "string")
+        assert p.type_name in ("bool", "int", "double", "string", "string_array")
         assert not (p.limits and p.choices), p.name
         assert p.description and "|" not in p.description, p.name     # would break the markdown table
 
@@ -171,8 +171,23 @@ def test_bad_footprint_is_refused_naming_it():
     with pytest.raises(InvalidInput, match="footprint"):
         settings_from_values({"footprint": "[[0, 0], [1, 0]]"})
     with pytest.raises(InvalidInput, match="footprint"):
-        settings_from_values({"footprint": "[[0.4, 0.2], [0.4, -0.2], [-0.1, -0.2], [-0.1, 0.2]]",
-                              "robot_radius": 0.3})
+        settings_from_values({"footprint": "[[0, 0], [1, 0]]", "robot_radius": 0.3})
+
+
+def test_with_footprint_and_robot_radius_the_footprint_wins_as_in_nav2():
+    values = {"footprint": "[[0.4, 0.2], [0.4, -0.2], [-0.1, -0.2], [-0.1, 0.2]]", "robot_radius": 0.3}
+    assert footprint_overrides_radius(values)
+    vehicle = settings_from_values(values).vehicle
+    assert vehicle.robot_radius == 0.0 and len(vehicle.footprint) == 4
+    assert not footprint_overrides_radius({"robot_radius": 0.3})
+    assert not footprint_overrides_radius({"footprint": "[[0.4, 0.2], [0.4, -0.2], [-0.1, 0.0]]"})
+
+
+def test_planner_ids_must_be_a_non_empty_list_of_names():
+    check_values({"planner_ids": ["GridBased", "Terrain"]})
+    for bad in ([], [""], "GridBased", [1]):
+        with pytest.raises(InvalidInput, match="planner_ids must be a non-empty list"):
+            check_values({"planner_ids": bad})
 
 
 def test_markdown_table_has_one_row_per_parameter():

@@ -1,4 +1,5 @@
-"""PlanningWorker (terrain_planner.worker): latest wins, one finish per job, the world cache, stop (no ROS).
+"""PlanningWorker (terrain_planner.worker): both policies (queue: the running job finishes; latest: a newer job
+cancels it), priorities, one finish per job, the world cache, stop (no ROS).
 
 The jobs' ``run`` functions are plain functions that wait on events, or plan with the real core
 ``Planner``. Nothing here concludes from wall-clock time: "it was cancelled" is read from the error
@@ -67,9 +68,9 @@ class Finish:
 _SEQ = itertools.count(1)
 
 
-def make_job(run, label=""):
+def make_job(run, label="", priority=0):
     finish = Finish()
-    return Job(next(_SEQ), run, finish, label), finish
+    return Job(next(_SEQ), run, finish, label, priority), finish
 
 
 def returns(value, ran=None):
@@ -111,8 +112,9 @@ def blocks_until(release, started=None):
 
 @pytest.fixture
 def worker():
+    """A worker under the ``latest`` policy (most tests here are about cancelling the running job)."""
     errors = []
-    w = PlanningWorker(name="test_worker", on_error=lambda job, text: errors.append((job, text)))
+    w = PlanningWorker(name="test_worker", on_error=lambda job, text: errors.append((job, text)), policy="latest")
     w.errors = errors
     yield w
     w.stop()
@@ -491,3 +493,82 @@ def test_new_submit_cancels_a_long_plan(worker):
     assert builds == [1]                            # one world for both: the key did not change
     assert wait_for(lambda: worker.idle)
     assert len(fa.calls) == len(fb.calls) == 1
+
+
+# ------------------------------------------------------------------ the queue policy, priorities
+
+
+@pytest.fixture
+def queue_worker():
+    w = PlanningWorker(name="test_queue_worker")
+    assert w.policy == "queue"          # Nav2's planner_server semantics are the default
+    yield w
+    w.stop()
+
+
+def test_queue_the_running_job_finishes_and_the_newest_pending_runs_next(queue_worker):
+    w = queue_worker
+    release, started = threading.Event(), threading.Event()
+    a, fa = make_job(blocks_until(release, started))
+    w.submit(a)
+    assert started.wait(STUCK)
+    b_ran, c_ran = [], []
+    b, fb = make_job(returns("B", b_ran))
+    c, fc = make_job(returns("C", c_ran))
+    w.submit(b)
+    assert not a.cancel.is_set() and w.pending is b
+    w.submit(c)                                   # the newer pending replaces the older
+    assert isinstance(fb.error, PlanningCanceled) and "superseded" in str(fb.error)
+    assert w.pending is c and not a.cancel.is_set()
+    release.set()
+    assert fa.wait() == ("released", None)        # the running job's own result, not a cancel
+    assert fc.wait() == ("C", None)
+    assert b_ran == [] and c_ran == [w.thread]
+
+
+def test_a_lower_priority_job_never_replaces_a_pending_higher_one(queue_worker):
+    w = queue_worker
+    release, started = threading.Event(), threading.Event()
+    a, fa = make_job(blocks_until(release, started), "compute_path_to_pose", priority=1)
+    w.submit(a)
+    assert started.wait(STUCK)
+    b, fb = make_job(returns("B"), "compute_path_to_pose", priority=1)
+    w.submit(b)
+    topic, ft = make_job(returns("T"), "goal_pose")
+    w.submit(topic)                               # refused at once: an action goal is waiting
+    assert isinstance(ft.error, PlanningCanceled) and f"request #{b.seq}" in str(ft.error)
+    assert w.pending is b and not fb.done.is_set()
+    release.set()
+    assert fa.wait() == ("released", None) and fb.wait() == ("B", None)
+
+
+def test_latest_never_cancels_a_running_job_of_higher_priority(worker):
+    release, started = threading.Event(), threading.Event()
+    a, fa = make_job(blocks_until(release, started), "compute_path_to_pose", priority=1)
+    worker.submit(a)
+    assert started.wait(STUCK)
+    topic, ft = make_job(returns("T"), "goal_pose")
+    worker.submit(topic)                          # waits behind the action goal, does not cancel it
+    assert not a.cancel.is_set() and worker.pending is topic
+    b, fb = make_job(returns("B"), "compute_path_to_pose", priority=1)
+    worker.submit(b)                              # an action goal replaces the pending topic goal, cancels a
+    assert isinstance(ft.error, PlanningCanceled) and a.cancel.is_set()
+    release.set()
+    assert fb.wait() == ("B", None)
+
+
+def test_cancel_all_and_a_policy_change(queue_worker):
+    w = queue_worker
+    started = threading.Event()
+    a, fa = make_job(until_cancelled(started))
+    w.submit(a)
+    assert started.wait(STUCK)
+    b, fb = make_job(returns("B"))
+    w.submit(b)
+    w.cancel_all("the planner was deactivated")
+    assert "deactivated" in str(fb.error) and isinstance(fa.error, PlanningCanceled)
+    assert "deactivated" in str(fa.error) or fa.result is None
+    w.policy = "latest"
+    assert w.policy == "latest"
+    with pytest.raises(ValueError, match="policy must be one of queue, latest"):
+        w.policy = "fifo"

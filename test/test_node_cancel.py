@@ -14,7 +14,8 @@ from node_harness import START, Harness, grid, map_msg, thread_cpu
 RING = [(7.6, 1.1, 9.4, 1.3), (7.6, 2.7, 9.4, 2.9), (7.6, 1.1, 7.8, 2.9), (9.2, 1.1, 9.4, 2.9)]
 TRAPPED = (8.5, 2.0)
 REACHABLE = (6.0, 3.5)
-LONG = dict(max_resolution=16, max_planning_time=60.0)
+# These tests are about latest-wins (request_policy latest); test_node_nav2 covers the default queue.
+LONG = dict(max_resolution=16, max_planning_time=60.0, request_policy="latest")
 # Worker CPU time [s] from the request that cancels the long plan to the new plan's SUCCESS: the
 # long plan stops at its next budget check and the new one takes milliseconds here (about 0.1 s in
 # all, measured). Without cancellation the worker would first finish the long plan: tens of seconds.

@@ -81,14 +81,20 @@ def test_quaternion_checks():
 def test_pose_frames():
     from geometry_msgs.msg import Pose
     from terrain_planner.ros.conversions import pose_from_msg
-    from terrain_planner.errors import InvalidInput
+    from terrain_planner.ros.transforms import NoTransforms
+    from terrain_planner.errors import TransformFailed
 
     pose = Pose()
     pose.position.x, pose.position.y = 1.0, 2.0
-    assert pose_from_msg(pose, "", "map", "goal_pose") == (1.0, 2.0, 0.0)      # empty = map frame
-    assert pose_from_msg(pose, "odom", None, "goal_pose") == (1.0, 2.0, 0.0)   # no map yet: later
-    with pytest.raises(InvalidInput, match="goal_pose is in frame 'odom' but the map is in 'map'"):
-        pose_from_msg(pose, "odom", "map", "goal_pose")
+    assert pose_from_msg(pose, "goal_pose") == (1.0, 2.0, 0.0)
+    none = NoTransforms()
+    assert none.to_map((1.0, 2.0, 0.0), "", "map", "goal_pose") == (1.0, 2.0, 0.0)      # empty = map frame
+    none.check("odom", None, "goal_pose")                                                 # no map yet: later
+    with pytest.raises(TransformFailed, match="no transform from 'odom' to 'map' for the goal_pose: tf2_ros"):
+        none.check("odom", "map", "goal_pose")
+    with pytest.raises(TransformFailed, match="the robot's pose is unknown"):
+        none.robot_pose("map", "base_link", None)
+    assert none.robot_pose("map", "base_link", ((3.0, 4.0, 0.5), "map")) == (3.0, 4.0, 0.5)
 
 
 def test_terrain_layer_conversion():

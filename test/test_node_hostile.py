@@ -289,7 +289,8 @@ def test_a_first_plan_over_many_triangles_is_cancelled_within_bounded_cpu(harnes
     if len(h.statuses) > n:
         return  # planned within 0.3 s of CPU: nothing left to cancel
     at_cancel = thread_cpu(worker.thread)
-    assert worker.cancel(worker.running.seq, "cancelled by the test")
+    if not worker.cancel(worker.running.seq, "cancelled by the test"):
+        return  # the plan finished between the check and the cancel: nothing left to cancel
     assert h.spin_until(lambda: len(h.statuses) > n, STUCK)
     assert thread_cpu(worker.thread) - at_cancel < 0.5
     assert h.statuses[n].code == P.CANCELED and "cancelled by the test" in h.statuses[n].message
@@ -302,7 +303,7 @@ def test_a_newer_request_says_which_request_superseded_the_running_one(harness):
     P = _codes()
     h = harness
     ring = [(7.6, 1.1, 9.4, 1.3), (7.6, 2.7, 9.4, 2.9), (7.6, 1.1, 7.8, 2.9), (9.2, 1.1, 9.4, 2.9)]
-    h.start_planner(max_resolution=16, max_planning_time=60.0)
+    h.start_planner(max_resolution=16, max_planning_time=60.0, request_policy="latest")
     h.send_map(map_msg(grid(ring)))
     assert h.spin_until(lambda: h.planner.map_frame() is not None, STUCK)
     h.send_start(*START)
@@ -326,7 +327,7 @@ def test_a_client_cancel_says_it_came_from_the_client(harness):
     h.start_planner(max_resolution=16, max_planning_time=60.0)
     h.send_map(map_msg(grid(ring)))
     assert h.spin_until(lambda: h.planner.map_frame() is not None, STUCK)
-    client = ActionClient(h.peer, ComputePathToPose, f"{h.namespace}/compute_path_to_pose")
+    client = ActionClient(h.peer, ComputePathToPose, h.our_action("compute_path_to_pose"))
     assert client.wait_for_server(timeout_sec=STUCK)
     goal = ComputePathToPose.Goal(goal=pose_stamped(8.5, 2.0, 0.0, "map"),
                                   start=pose_stamped(*START, "map"), use_start=True)
@@ -358,7 +359,7 @@ def test_goals_lost_in_a_burst_are_lost_in_the_goal_services_queue_and_paced_goa
     h = harness
     _ready(h)
     assert qos_profile_services_default.depth == 10
-    client = ActionClient(h.peer, ComputePathToPose, f"{h.namespace}/compute_path_to_pose")
+    client = ActionClient(h.peer, ComputePathToPose, h.our_action("compute_path_to_pose"))
     assert client.wait_for_server(timeout_sec=STUCK)
 
     def goal(k):

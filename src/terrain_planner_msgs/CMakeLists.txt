@@ -15,6 +15,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/PlannerStatus.msg"
   "action/ComputePathToPose.action"
   "action/ComputePathThroughPoses.action"
+  "srv/IsPathValid.srv"
+  "srv/ClearEntireCostmap.srv"
   DEPENDENCIES std_msgs geometry_msgs nav_msgs builtin_interfaces action_msgs
 )
 

@@ -132,3 +132,18 @@ class PlanningCanceled(PlannerError):
     """Another thread set the cancel flag."""
 
     status = "CANCELED"
+
+
+class TransformFailed(PlannerError):
+    """A pose's frame could not be transformed into the map's, or the robot's pose could not be looked up.
+
+    The core does no TF itself; the node's transform source raises this, naming both frames.
+    """
+
+    status = "TF_ERROR"
+
+
+class UnknownPlanner(PlannerError):
+    """A request named a planner this server does not offer (Nav2's ``planner_id``)."""
+
+    status = "INVALID_PLANNER"

@@ -41,8 +41,8 @@ class Param:
         The ROS parameter name.
     target : str
         ``vehicle.FIELD``, ``settings.FIELD``, ``map.FIELD`` or ``node``.
-    default : bool, int, float or str
-        Also fixes the parameter's ROS type.
+    default : bool, int, float, str or tuple of str
+        Also fixes the parameter's ROS type (a tuple: a string array).
     description : str
         With units.
     limits : tuple or None
@@ -60,8 +60,8 @@ class Param:
 
     @property
     def type_name(self) -> str:
-        """``bool``, ``int``, ``double`` or ``string``, as ROS names them."""
-        return {bool: "bool", int: "int", float: "double", str: "string"}[type(self.default)]
+        """``bool``, ``int``, ``double``, ``string`` or ``string_array``, as ROS names them."""
+        return {bool: "bool", int: "int", float: "double", str: "string", tuple: "string_array"}[type(self.default)]
 
 
 @dataclass(frozen=True)
@@ -104,7 +104,7 @@ PARAMETERS: tuple[Param, ...] = (
           "that bound directly [1/m^2]; 0 = from max_steering_rate", (0.0, 10000.0)),
     Param("footprint", "vehicle.footprint", "[]",
           "the robot's outline in Nav2's format \"[[x, y], ...]\" [m], robot frame (x forward, origin at the rear "
-          "axle's centre); \"[]\" = use robot_radius. txt1.yaml sets the TXT-1's (an estimate: "
+          "axle's centre); \"[]\" = use robot_radius; with both set the footprint is used, as in Nav2. txt1.yaml sets the TXT-1's (an estimate: "
           "docs/beyond_the_paper.md, \"Footprint and reverse gear\")"),
     Param("robot_radius", "vehicle.robot_radius", _TXT1.robot_radius,
           "a round robot's radius [m] when footprint is \"[]\" (checked as the 16-gon round that circle); "
@@ -169,6 +169,25 @@ PARAMETERS: tuple[Param, ...] = (
     Param("publish_explored", "node", True, "publish the explored_states markers"),
     Param("max_explored_markers", "node", 5000,
           "most explored arcs drawn in explored_states (an even subsample beyond) [count]", (0, 1_000_000)),
+    Param("autostart", "node", True,
+          "configure and activate at start, so that `ros2 run` plans at once; false under Nav2's "
+          "lifecycle_manager, which drives the transitions"),
+    Param("request_policy", "node", "queue",
+          "queue: a running plan finishes and the newest request waits for it (Nav2's planner_server); "
+          "latest: a newer request cancels the running plan (topic-driven use). Topic goals never replace or "
+          "cancel action goals", choices=("queue", "latest")),
+    Param("planner_ids", "node", ("GridBased",),
+          "the planner_id values action goals may name (an empty one means the first); another is "
+          "INVALID_PLANNER (201)"),
+    Param("global_frame", "node", "map",
+          "the frame plans are made in; a map in another frame is refused"),
+    Param("robot_base_frame", "node", "base_link",
+          "the robot's frame, looked up in TF for an action goal with use_start false"),
+    Param("transform_tolerance", "node", 0.3,
+          "longest wait for a transform, and oldest robot pose accepted from TF [s]", (0.0, 60.0)),
+    Param("costmap_clear_service", "node", "global_costmap/clear_entirely_global_costmap",
+          "name of the service that drops the cached world (Nav2's ClearEntireCostmap, which the stock "
+          "behaviour trees call); \"\" = none"),
     Param("nav2_actions", "node", "auto",
           "also serve nav2_msgs' ComputePathToPose and ComputePathThroughPoses under the same names: auto "
           "(when nav2_msgs is installed), on (required), off", choices=("auto", "on", "off")),
@@ -196,6 +215,8 @@ _check_table()
 
 def _to_core(p: Param, value):
     """A parameter value as the core field wants it (footprint string -> vertices)."""
+    if isinstance(p.default, tuple):
+        return tuple(str(v) for v in value)
     if p.name == "footprint":
         outline = Footprint.parse_optional(str(value))
         return () if outline is None else outline.vertices
@@ -216,6 +237,9 @@ def check_values(values: dict) -> None:
         p = BY_NAME.get(name)
         if p is None:
             continue
+        if isinstance(p.default, tuple) and (isinstance(value, str) or not value
+                                             or not all(isinstance(v, str) and v for v in value)):
+            raise InvalidInput(f"{name} must be a non-empty list of non-empty strings, got {value!r}")
         if p.choices and value not in p.choices:
             raise InvalidInput(f"{name} must be one of {', '.join(p.choices)}, got {value!r}")
         if p.limits is not None and isinstance(value, (int, float)) and not isinstance(value, bool):
@@ -238,8 +262,23 @@ def settings_from_values(values: dict) -> PlannerSettings:
         From ``VehicleParams`` / ``PlannerSettings`` or the table, naming the bad value.
     """
     check_values(values)
-    vehicle = VehicleParams(**_group(values, "vehicle"))
+    vehicle = _group(values, "vehicle")
+    if footprint_overrides_radius(values):
+        vehicle["robot_radius"] = 0.0
+    vehicle = VehicleParams(**vehicle)
     return PlannerSettings(vehicle=vehicle, **_group(values, "settings"))
+
+
+def footprint_overrides_radius(values: dict) -> bool:
+    """Whether both ``footprint`` and ``robot_radius`` are set, so the footprint is used (Nav2's rule).
+
+    Raises
+    ------
+    InvalidInput
+        The footprint does not parse, naming the problem.
+    """
+    outline = Footprint.parse_optional(str(values.get("footprint", "[]")))
+    return outline is not None and float(values.get("robot_radius", 0.0)) > 0
 
 
 def map_options_from_values(values: dict) -> MapOptions:
@@ -279,7 +318,9 @@ def markdown_table() -> str:
         if isinstance(value, float):
             return f"{value:.4g}"
         if isinstance(value, str):
-            return f'"{value}"' if value.startswith("[") else value
+            return f'"{value}"' if value.startswith("[") or not value else value
+        if isinstance(value, tuple):
+            return "[" + ", ".join(f'"{v}"' for v in value) + "]"
         return str(value)
     lines = ["| name | type | default | meaning |", "|---|---|---|---|"]
     for p in PARAMETERS:

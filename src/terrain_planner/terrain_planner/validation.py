@@ -645,3 +645,49 @@ def _footprint_collisions(path: np.ndarray, gaps: np.ndarray, body, min_radius: 
                 out.append(Violation("impassable", int(i), f"{swept(i)} touches an impassable "
                                      "(infinite-cost) terrain cell"))
     return out
+
+
+def invalid_pose_indices(path, world, min_radius: float, footprint=None, occupied_threshold: int = 65,
+                         allow_unknown: bool = True) -> list[int]:
+    """The collision rules of :func:`validate_path` alone, for a path being followed (Nav2's
+    ``is_path_valid``): which poses start a step that leaves the bounds or touches an obstacle, an
+    occupied (or, without ``allow_unknown``, unknown) cell or impassable terrain.
+
+    The start, goal, spacing and curvature rules are left out: the robot has moved along the path
+    since it was planned, and another planner's path may be sparser.
+
+    Parameters
+    ----------
+    path : array_like
+        (M, 3) poses (x [m], y [m], theta [rad]), M >= 1; a single pose is checked where it stands.
+    world : object
+        As :func:`validate_path` reads it.
+    min_radius : float
+        Smallest turning radius [m], for the footprint's sweep allowance.
+    footprint : sequence of (float, float), optional
+        The robot's outline (as :func:`validate_path`); None for a point robot.
+    occupied_threshold : int
+    allow_unknown : bool
+
+    Returns
+    -------
+    list of int
+        Sorted indices i: the robot collides between pose i and pose i + 1 (at pose i for a single
+        pose; a non-finite pose is invalid itself).  Empty when the path is collision-free.
+    """
+    path = np.asarray(path, dtype=float)
+    if path.ndim != 2 or path.shape[1] != 3 or len(path) == 0:
+        raise ValueError(f"a path is an (M, 3) array of poses, M >= 1, got shape {path.shape}")
+    finite = np.isfinite(path).all(axis=1)
+    if not finite.all():
+        return [int(i) for i in np.flatnonzero(~finite)]
+    single = len(path) == 1
+    if single:
+        path = np.vstack([path, path])
+    if footprint is not None:
+        body = _footprint_hull(footprint)
+        gaps = np.hypot(*np.diff(path[:, :2], axis=0).T)
+        found = _footprint_collisions(path, gaps, body, min_radius, None, world, occupied_threshold, allow_unknown)
+    else:
+        found = _segment_collisions(path[:, :2], world, occupied_threshold, allow_unknown)
+    return sorted({0 if single else v.index for v in found})

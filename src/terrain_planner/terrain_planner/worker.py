@@ -1,15 +1,19 @@
-"""Planning requests, latest wins, on one worker thread: the node's arbitration without ROS.
+"""Planning requests on one worker thread: the node's arbitration without ROS.
 
 A front end (the node's topics, its action servers, a test) hands the worker
-:class:`Job` objects.  The worker holds at most one pending job and runs one at
-a time:
+:class:`Job` objects.  The worker runs one at a time and holds at most one
+pending job, nothing is ever queued beyond it:
 
 * a new job replaces the pending one, which is finished at once with
-  :class:`.errors.PlanningCanceled` ("superseded"), and sets the running
-  job's cancel event, so the running plan stops at its next budget check;
-  nothing is ever queued;
+  :class:`.errors.PlanningCanceled` ("superseded");
+* a job of lower ``priority`` (a topic goal) never replaces a pending job of
+  higher priority (an action goal): it is finished at once, superseded by the
+  one waiting;
+* under the ``queue`` policy (Nav2's planner_server) the running job
+  finishes; under ``latest`` a new job also cancels the running one of no
+  higher priority, which stops at its next budget check;
 * :meth:`PlanningWorker.cancel` cancels one job by its number, pending or
-  running;
+  running; :meth:`PlanningWorker.cancel_all` every one (a deactivation);
 * every job is finished exactly once, with its result or its error, from the
   worker thread (or, for a job that never ran, from the thread that
   superseded or cancelled it);
@@ -30,7 +34,11 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from .cancel import CancelToken, cancel_reason
-from .errors import PlanningCanceled
+from .errors import InvalidInput, PlanningCanceled
+
+#: How a new job treats the running one: ``queue`` lets it finish (Nav2's planner_server), ``latest``
+#: cancels it.
+POLICIES = ("queue", "latest")
 
 
 @dataclass(eq=False)
@@ -51,12 +59,16 @@ class Job:
         exactly once.
     label : str
         What made the request (``goal_pose``, ``compute_path_to_pose``...).
+    priority : int
+        A job never replaces or cancels one of higher priority (action goals
+        outrank topic goals).
     """
 
     seq: int
     run: Callable
     finish: Callable
     label: str = ""
+    priority: int = 0
     cancel: CancelToken = field(default_factory=CancelToken, repr=False)
     _finished: bool = field(default=False, repr=False)
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
@@ -77,7 +89,7 @@ class Job:
 
 
 class PlanningWorker:
-    """Runs :class:`Job` objects one at a time, latest wins (module docstring).
+    """Runs :class:`Job` objects one at a time (module docstring).
 
     Parameters
     ----------
@@ -86,12 +98,17 @@ class PlanningWorker:
     on_error : callable, optional
         ``on_error(job, text)`` when ``finish`` itself raises (``text`` is the
         traceback); the worker stays alive either way.
+    policy : str
+        One of :data:`POLICIES`; :attr:`policy` changes it later.
     """
 
-    def __init__(self, name: str = "terrain_planner_worker", on_error: Callable | None = None) -> None:
+    def __init__(self, name: str = "terrain_planner_worker", on_error: Callable | None = None,
+                 policy: str = "queue") -> None:
         self._cv = threading.Condition()
+        self._policy = _checked_policy(policy)
         self._pending: Job | None = None
         self._running: Job | None = None
+        self._closing = False   # the running job's run has returned: it is being finished
         self._stopping = False
         self._on_error = on_error
         self._world_key = None
@@ -101,39 +118,67 @@ class PlanningWorker:
 
     # ----------------------------------------------------------------- front end
 
-    def submit(self, job: Job) -> None:
-        """Hand over a job: it replaces any pending one (finished as superseded) and cancels the
-        running one.  After :meth:`stop` the job is finished as cancelled at once."""
+    @property
+    def policy(self) -> str:
+        """``queue`` or ``latest`` (:data:`POLICIES`)."""
         with self._cv:
+            return self._policy
+
+    @policy.setter
+    def policy(self, value: str) -> None:
+        value = _checked_policy(value)
+        with self._cv:
+            self._policy = value
+
+    def submit(self, job: Job) -> None:
+        """Hand over a job: it replaces any pending one of no higher priority (finished as superseded),
+        and under the ``latest`` policy cancels the running one of no higher priority.  A job that
+        cannot replace the pending one, or comes after :meth:`stop`, is finished at once."""
+        refused = superseded = None
+        with self._cv:
+            pending, running = self._pending, self._running
             if self._stopping:
-                superseded, job_now = None, job
+                refused = PlanningCanceled("the planner is shutting down")
+            elif pending is not None and pending.priority > job.priority:
+                refused = PlanningCanceled(
+                    f"request #{job.seq} ({_label(job)}) was not planned: request #{pending.seq} ({_label(pending)}) "
+                    "is waiting, and is not replaced by this kind of request")
             else:
-                superseded, self._pending, job_now = self._pending, job, None
-                if self._running is not None:
-                    self._running.cancel.cancel(f"request #{self._running.seq} was superseded by newer request "
-                                                f"#{job.seq} ({job.label or 'unlabelled'})")
+                superseded, self._pending = pending, job
+                if self._policy == "latest" and running is not None and running.priority <= job.priority:
+                    running.cancel.cancel(f"request #{running.seq} was superseded by newer request #{job.seq} "
+                                          f"({_label(job)})")
                 self._cv.notify()
-        if job_now is not None:
-            self._finish(job_now, None, PlanningCanceled("the planner is shutting down"))
+        if refused is not None:
+            self._finish(job, None, refused)
         if superseded is not None:
             self._finish(superseded, None, PlanningCanceled(
-                f"request #{superseded.seq} was superseded by newer request #{job.seq} ({job.label or 'unlabelled'}) "
-            "before planning started"))
+                f"request #{superseded.seq} was superseded by newer request #{job.seq} ({_label(job)}) "
+                "before planning started"))
 
     def cancel(self, seq: int, reason: str = "") -> bool:
         """Cancel the job numbered ``seq``: a pending one is finished as cancelled now, a running one
         stops at its next budget check (and is finished by the worker).  False when no such job is
-        pending or running."""
+        pending or running, or its run has returned (its answer is decided)."""
         with self._cv:
             if self._pending is not None and self._pending.seq == seq:
                 job, self._pending = self._pending, None
-            elif self._running is not None and self._running.seq == seq:
+            elif self._running is not None and self._running.seq == seq and not self._closing:
                 self._running.cancel.cancel(reason or f"request #{seq} was canceled")
                 return True
             else:
                 return False
         self._finish(job, None, PlanningCanceled(reason or f"request #{seq} was canceled before planning started"))
         return True
+
+    def cancel_all(self, reason: str) -> None:
+        """Cancel the pending and the running job (the running one stops at its next budget check)."""
+        with self._cv:
+            pending, self._pending = self._pending, None
+            if self._running is not None and not self._closing:
+                self._running.cancel.cancel(reason)
+        if pending is not None:
+            self._finish(pending, None, PlanningCanceled(reason))
 
     @property
     def idle(self) -> bool:
@@ -179,12 +224,20 @@ class PlanningWorker:
 
     # ----------------------------------------------------------------- worker thread
 
+    def forget_world(self) -> None:
+        """Drop the cached world (any thread): the next :meth:`world` builds it again."""
+        with self._cv:
+            self._world_key = _FORGOTTEN
+
     def world(self, key, build: Callable):
-        """The world for ``key``, built by ``build()`` only when the key changed (worker thread only:
-        call it from a job's ``run``)."""
-        if key != self._world_key or self._world is None:
-            self._world = build()
-            self._world_key = key
+        """The world for ``key``, built by ``build()`` only when the key changed or it was forgotten
+        (worker thread only: call it from a job's ``run``)."""
+        with self._cv:
+            stale = key != self._world_key or self._world is None
+        if stale:
+            world = build()
+            with self._cv:
+                self._world, self._world_key = world, key
         return self._world
 
     def _loop(self) -> None:
@@ -201,6 +254,10 @@ class PlanningWorker:
                 result = job.run(self, job.cancel)
             except Exception as exc:  # a job's failure is its answer; the thread stays alive
                 error = exc
+            with self._cv:
+                # From here the job's answer is decided: a cancel now would be reported as accepted
+                # and then ignored, so cancel() says the job is no longer cancellable.
+                self._closing = True
             if error is None and job.cancel.is_set():
                 # Cancelled after the plan's last budget check: the caller asked for no result.
                 result, error = None, PlanningCanceled(cancel_reason(job.cancel, f"request #{job.seq} was canceled"))
@@ -208,7 +265,7 @@ class PlanningWorker:
             # then knows the job's answer is out.
             self._finish(job, result, error)
             with self._cv:
-                self._running = None
+                self._running, self._closing = None, False
 
     def _finish(self, job: Job, result, error) -> None:
         try:
@@ -219,3 +276,17 @@ class PlanningWorker:
                     self._on_error(job, traceback.format_exc())
                 except Exception:  # noqa: BLE001 - reporting must not kill the worker
                     pass
+
+
+#: A world key no inputs have (:meth:`PlanningWorker.forget_world`).
+_FORGOTTEN = object()
+
+
+def _label(job: Job) -> str:
+    return job.label or "unlabelled"
+
+
+def _checked_policy(policy: str) -> str:
+    if policy not in POLICIES:
+        raise InvalidInput(f"the request policy must be one of {', '.join(POLICIES)}, got {policy!r}")
+    return policy

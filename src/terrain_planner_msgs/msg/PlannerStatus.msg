@@ -10,8 +10,10 @@ uint8 GOAL_OUTSIDE_MAP=5
 uint8 INVALID_INPUT=6       # e.g. bad terrain costs, non-normalised quaternion, NaN pose
 uint8 TIMEOUT=7             # planning time budget used up
 uint8 NO_MAP=8              # no occupancy map received yet
-uint8 CANCELED=9            # superseded by a newer request or shut down
+uint8 CANCELED=9            # canceled by its client, superseded by a newer request, or shut down
 uint8 GRID_TOO_LARGE=10     # the next resolution's grid would exceed max_grid_states (a memory limit)
+uint8 TF_ERROR=11           # a pose's frame has no transform to the map's, or the robot's pose is unknown
+uint8 INVALID_PLANNER=12    # the request's planner_id is not one of the planner_ids parameter
 
 # stamp: when planning finished; frame_id: frame of the planned path.
 std_msgs/Header header

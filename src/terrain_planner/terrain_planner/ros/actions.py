@@ -17,33 +17,41 @@ stays ACCEPTED while it plans (feedback flows meanwhile), and when the
 worker finishes the request it calls ``execute`` on the goal: the execute
 callback then only reports the result that is ready.
 
+planner_server's goal semantics
+-------------------------------
+* Goals are refused while the node is not active (logged, as Nav2's simple
+  action server does).
+* An unknown non-empty ``planner_id`` is INVALID_PLANNER; an empty one is the
+  default planner.
+* The running plan finishes; one goal waits, and a newer goal replaces it
+  (the older ends ABORTED, UNKNOWN, saying which goal replaced it).  Under
+  ``request_policy: latest`` a newer goal also stops the running one, which
+  ends ABORTED the same way.  A ``goal_pose`` topic goal never does either.
+* CANCELED comes only from the client's own cancel, with error_code NONE, as
+  planner_server answers it.  A goal whose result is ready cannot be canceled.
 * Every goal gets exactly one result: the worker finishes every request once.
-* A client's cancel cancels the request (mid-plan: at the next budget
-  check); the goal ends CANCELED.
-* A newer request (another goal, or a goal on the ``goal_pose`` topic)
-  preempts the running one, as on the topics; the preempted goal ends
-  CANCELED too, with the reason in ``error_msg``.
-* The result's path is also published on ``plan`` with its markers, and its
+  The result's path is also published on ``plan`` with its markers, and its
   status on ``planner_status``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import threading
 from dataclasses import dataclass
 
 from builtin_interfaces.msg import Duration
 from nav_msgs.msg import Path
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.action.server import GoalEvent
 from terrain_planner_msgs.msg import PlannerStatus
 
 from . import conversions as conv
 from ..errors import InvalidInput
 
 #: Our status code -> Nav2's error-code name (the same names in both Nav2 actions): the one table.
-#: Nav2 has no code for a bad request, a missing map or a cancel; they are UNKNOWN, with the reason
-#: in ``error_msg``; a level too large for the memory budget found no valid path.
+#: Nav2 has no code for a bad request, a missing map or a goal superseded; they are UNKNOWN, with the
+#: reason in ``error_msg``; a level too large for the memory budget found no valid path.  A client's
+#: own cancel is NONE (planner_server's answer), set where the goal ends.
 NAV2_ERROR_CODES = {
     "SUCCESS": "NONE",
     "NO_PATH": "NO_VALID_PATH",
@@ -56,6 +64,8 @@ NAV2_ERROR_CODES = {
     "NO_MAP": "UNKNOWN",
     "CANCELED": "UNKNOWN",
     "GRID_TOO_LARGE": "NO_VALID_PATH",
+    "TF_ERROR": "TF_ERROR",
+    "INVALID_PLANNER": "INVALID_PLANNER",
 }
 
 
@@ -84,12 +94,16 @@ class ActionGlue:
         ComputePathThroughPoses (``goals``) rather than ComputePathToPose.
     package : str
         ``terrain_planner_msgs`` or ``nav2_msgs``.
+    extended : bool
+        Our types: the result has ``status`` (and a route's ``order``, ``leg_costs``), the feedback
+        has the search's progress.  Nav2's feedback is empty.
     """
 
     action_type: type
     name: str
     route: bool
     package: str
+    extended: bool = False
 
     def error_code(self, status_code: int) -> int:
         """The type's error code for one of our PlannerStatus codes."""
@@ -111,8 +125,8 @@ def our_glue() -> list[ActionGlue]:
     """Our two actions."""
     from terrain_planner_msgs.action import ComputePathThroughPoses, ComputePathToPose
 
-    return [ActionGlue(ComputePathToPose, "compute_path_to_pose", False, "terrain_planner_msgs"),
-            ActionGlue(ComputePathThroughPoses, "compute_path_through_poses", True, "terrain_planner_msgs")]
+    return [ActionGlue(ComputePathToPose, "compute_path_to_pose", False, "terrain_planner_msgs", True),
+            ActionGlue(ComputePathThroughPoses, "compute_path_through_poses", True, "terrain_planner_msgs", True)]
 
 
 def serve_actions(node, nav2_actions: str) -> list:
@@ -134,7 +148,7 @@ def serve_actions(node, nav2_actions: str) -> list:
                            "(ros-jazzy-nav2-msgs) or set nav2_actions to auto or off")
     ours = our_glue()
     if nav2:
-        ours = [ActionGlue(g.action_type, "terrain_planner/" + g.name, g.route, g.package) for g in ours]
+        ours = [dataclasses.replace(g, name="terrain_planner/" + g.name) for g in ours]
     return [PlanActionServer(node, glue) for glue in nav2 + ours]
 
 
@@ -158,7 +172,7 @@ class PlanActionServer:
         # A finished goal's result is kept RESULT_TIMEOUT s for its client to fetch (rclpy's default,
         # 15 min, kept ~10 kB a goal: under a goal spam the node grew without bound).
         self._server = ActionServer(node, glue.action_type, glue.name, execute_callback=self._execute,
-                                    goal_callback=lambda request: GoalResponse.ACCEPT,
+                                    goal_callback=self._goal,
                                     handle_accepted_callback=self._accepted, cancel_callback=self._cancel,
                                     result_timeout=RESULT_TIMEOUT)
 
@@ -167,11 +181,20 @@ class PlanActionServer:
 
     # ----------------------------------------------------------------- executor thread
 
+    def _goal(self, request) -> GoalResponse:
+        """Accept goals only while the node is active."""
+        if self.node.is_active:
+            return GoalResponse.ACCEPT
+        self.node.get_logger().warning(f"{self.name}: goal rejected: the planner is not active (lifecycle state "
+                                       f"{self.node.lifecycle_state()})")
+        return GoalResponse.REJECT
+
     def _accepted(self, goal_handle) -> None:
         """A goal was accepted: hand it to the worker (it is executed once its plan is done)."""
         key = bytes(goal_handle.goal_id.uuid)
         goal = goal_handle.request
         try:
+            self.node.check_planner_id(str(getattr(goal, "planner_id", "")))
             start, goals = self._poses(goal)
         except Exception as exc:  # a bad pose, no start, no goals: answered at once
             status = self.node.reject(exc, self.name, prefix=f"{self.name} goal rejected: ")
@@ -194,9 +217,13 @@ class PlanActionServer:
                     self._seq[key] = seq
 
     def _cancel(self, goal_handle) -> CancelResponse:
-        """A client asked to cancel: the request stops at its next budget check."""
+        """A client asked to cancel: the request stops at its next budget check (refused once the
+        goal's result is ready: it is being reported)."""
+        key = bytes(goal_handle.goal_id.uuid)
         with self._lock:
-            seq = self._seq.get(bytes(goal_handle.goal_id.uuid))
+            if key in self._results:
+                return CancelResponse.REJECT
+            seq = self._seq.get(key)
         if seq is not None:
             self.node.cancel_request(seq)
         return CancelResponse.ACCEPT
@@ -209,16 +236,11 @@ class PlanActionServer:
             self._seq.pop(key, None)
         try:
             if goal_handle.is_cancel_requested:
+                result.error_code = 0   # NONE: planner_server's answer to a client's cancel
                 goal_handle.canceled()
             elif code == PlannerStatus.SUCCESS:
                 goal_handle.succeed()
-            elif code == PlannerStatus.CANCELED:
-                # Preempted by a newer request: CANCELED as the topics answer it.  rclpy offers no public
-                # server-side cancel (a goal reaches CANCELED only through CANCELING), so take that step.
-                if not goal_handle.is_cancel_requested:
-                    goal_handle._update_state(GoalEvent.CANCEL_GOAL)
-                goal_handle.canceled()
-            else:
+            else:   # a failure, or superseded / deactivated (CANCELED is for the client's cancel only)
                 goal_handle.abort()
         except Exception as exc:  # an unexpected state: rclpy aborts a goal left active, with this result
             self.node.get_logger().error(f"{self.name}: ending a goal failed: {exc}")
@@ -227,35 +249,35 @@ class PlanActionServer:
     # ----------------------------------------------------------------- any thread
 
     def _poses(self, goal) -> tuple:
-        """The request's start and goals, each ((x, y, yaw), frame), checked."""
+        """The request's start and goals, each ((x, y, yaw), frame), checked; the start None for
+        ``use_start`` false (the robot's pose, looked up when planning starts)."""
         map_frame = self.node.map_frame()
+        start = None
         if goal.use_start:
-            start = (conv.pose_from_msg(goal.start.pose, goal.start.header.frame_id, map_frame, "start"),
-                     goal.start.header.frame_id)
-        else:
-            start = self.node.latest_start()
-            if start is None:
-                raise InvalidInput("use_start is false but no start pose has been received on start_pose or "
-                                   "initialpose")
+            start = (conv.pose_from_msg(goal.start.pose, "start"), goal.start.header.frame_id)
+            self.node.transforms.check(start[1], map_frame, "start")
         if self.glue.route:
-            # Jazzy's Nav2 (and ours) has PoseStamped[] goals; later Nav2 wraps them in nav_msgs/Goals.
-            stamped = list(goal.goals.goals if hasattr(goal.goals, "goals") else goal.goals)
+            stamped = list(goal.goals)   # Jazzy's PoseStamped[] (Nav2 after Jazzy wraps them in nav_msgs/Goals)
         else:
             stamped = [goal.goal]
         if self.glue.route and not stamped:
             raise _NoGoals("the goal has no poses in goals")
-        goals = [(conv.pose_from_msg(p.pose, p.header.frame_id, map_frame, f"goals[{n}]" if self.glue.route
-                                     else "goal"), p.header.frame_id) for n, p in enumerate(stamped)]
+        goals = []
+        for n, p in enumerate(stamped):
+            what = f"goals[{n}]" if self.glue.route else "goal"
+            goals.append((conv.pose_from_msg(p.pose, what), p.header.frame_id))
+            self.node.transforms.check(p.header.frame_id, map_frame, what)
         return start, goals
 
     def _feedback(self, goal_handle, budget, leg: int) -> None:
-        """Progress of the running plan (worker thread)."""
-        feedback = self.glue.action_type.Feedback()
-        for name, value in (("level", budget.level), ("explored_states", min(budget.expansions, 2 ** 32 - 1)),
-                            ("elapsed", budget.elapsed()),
-                            ("best_cost", -1.0 if budget.best_cost is None else budget.best_cost), ("leg", leg)):
-            if hasattr(feedback, name):   # Nav2's feedback is empty
-                setattr(feedback, name, value)
+        """Progress of the running plan (worker thread); Nav2's feedback is empty."""
+        if not self.glue.extended:
+            return
+        feedback = self.glue.action_type.Feedback(
+            level=budget.level, explored_states=min(budget.expansions, 2 ** 32 - 1), elapsed=budget.elapsed(),
+            best_cost=-1.0 if budget.best_cost is None else budget.best_cost)
+        if self.glue.route:
+            feedback.leg = leg
         try:
             goal_handle.publish_feedback(feedback)
         except Exception:  # noqa: BLE001 - a goal torn down meanwhile: progress is best effort
@@ -269,14 +291,12 @@ class PlanActionServer:
             result.path = path
             result.planning_time = _duration(status.planning_time)
             result.error_code = self.glue.error_code(status.code) if error_code is None else int(error_code)
-            # Fields a type may lack (older nav2_msgs have no error_msg; Nav2's have no status or order).
-            if hasattr(result, "error_msg"):
-                result.error_msg = "" if status.code == PlannerStatus.SUCCESS else status.message
-            if hasattr(result, "status"):
+            result.error_msg = "" if status.code == PlannerStatus.SUCCESS else status.message
+            if self.glue.extended:
                 result.status = status
-            if route is not None and hasattr(result, "order"):
-                result.order = [int(i) for i in route.order]
-                result.leg_costs = [float(c) for c in route.leg_costs]
+                if route is not None:
+                    result.order = [int(i) for i in route.order]
+                    result.leg_costs = [float(c) for c in route.leg_costs]
         finally:  # whatever happened above, the goal gets its (possibly partial) result
             with self._lock:
                 self._results[bytes(goal_handle.goal_id.uuid)] = (result, status.code)

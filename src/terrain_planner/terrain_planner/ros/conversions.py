@@ -117,32 +117,28 @@ def check_frame(frame_id: str, map_frame: str | None, what: str) -> None:
     """
     if map_frame is not None and frame_id and frame_id != map_frame:
         raise InvalidInput(f"{what} is in frame {frame_id!r} but the map is in {map_frame!r}; "
-                           "poses must be in the map frame (no TF lookup is done)")
+                           "map layers must be in the map's frame")
 
 
-def pose_from_msg(pose: Pose, frame_id: str, map_frame: str | None, what: str) -> tuple[float, float, float]:
-    """A checked planar pose (x [m], y [m], yaw [rad]) from a ``geometry_msgs/Pose``.
+def pose_from_msg(pose: Pose, what: str) -> tuple[float, float, float]:
+    """A checked planar pose (x [m], y [m], yaw [rad]) from a ``geometry_msgs/Pose``, in the frame of
+    the enclosing message (the node's :mod:`.transforms` brings it into the map's).
 
     Parameters
     ----------
     pose : geometry_msgs.msg.Pose
-    frame_id : str
-        The header frame of the enclosing message.
-    map_frame : str or None
-        The current map's frame, None when no map has arrived yet.
     what : str
         Topic name for messages, e.g. ``"goal_pose"``.
 
     Raises
     ------
     InvalidInput
-        NaN or infinite coordinates, a non-unit quaternion, another frame.
+        NaN or infinite coordinates, a non-unit quaternion.
     """
     p = pose.position
     if not all(math.isfinite(v) for v in (p.x, p.y, p.z)):
         raise InvalidInput(f"{what}: position contains NaN or infinite values ({p.x}, {p.y}, {p.z})")
     yaw = yaw_from_quaternion(pose.orientation, f"{what} orientation")
-    check_frame(frame_id, map_frame, what)
     return (float(p.x), float(p.y), yaw)
 
 

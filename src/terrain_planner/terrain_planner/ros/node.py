@@ -1,28 +1,48 @@
-"""The ``terrain_planner`` ROS 2 node: a thin adapter over the planning core.
+"""The ``terrain_planner`` node: a lifecycle node and a thin adapter over the planning core.
 
 Maps, terrain and poses come in, are checked and converted once
 (:mod:`.conversions`), and the core's :class:`..worker.PlanningWorker` plans
 on its own thread, so the executor thread keeps answering subscriptions,
-parameter services and action requests during a long plan.  Parameters come
-from the table in :mod:`..parameters`; the action servers are in
-:mod:`.actions`.
+parameter services, lifecycle transitions and action requests during a long
+plan.  Parameters come from the table in :mod:`..parameters`; the action
+servers are in :mod:`.actions`, the services in :mod:`.services`, frames in
+:mod:`.transforms`.
 
-Requests, latest wins
----------------------
+Lifecycle (as Nav2's planner_server)
+------------------------------------
+* unconfigured: parameters only.  ``autostart`` (default true) configures and
+  activates at once, so ``ros2 run`` plans straight away; under Nav2's
+  lifecycle_manager set it false.
+* configure: reads the parameters into settings, starts the worker, the TF
+  listener, the publishers and the action servers (which refuse goals until
+  active).
+* activate: subscribes to the inputs, serves ``is_path_valid`` and the
+  costmap clear, forms a bond with the lifecycle manager (when ``bond`` is
+  installed), accepts goals.
+* deactivate: refuses goals (logged), ends the running and pending requests
+  (ABORTED, "deactivated"), unsubscribes, stops publishing.
+* cleanup / shutdown: release everything, inputs included; a configure after
+  a cleanup reads the parameters anew.
+
+Requests
+--------
 A planning request is a (start, goal) pair, made by a new goal, by a new start
 (when ``replan_on_start``), by a new map, terrain layer or terrain mask (when
-``replan_on_map_update``), or by an action goal (a goal or a route).  The
-worker holds at most one pending request: a new one sets the running plan's
-cancel event and replaces the pending one, which is answered CANCELED at once;
-nothing is ever queued.  Every request gets exactly one ``planner_status``
-(and an action goal exactly one result).
+``replan_on_map_update``), or by an action goal (a goal or a route).  Under
+``request_policy: queue`` (the default, planner_server's) a running plan
+finishes; the worker holds at most one pending request and a newer one
+replaces it (the older is answered CANCELED at once, its action goal
+ABORTED).  Under ``latest`` a newer request also cancels the running plan.  A
+topic request never replaces or cancels an action goal.  Every request gets
+exactly one ``planner_status`` (and an action goal exactly one result).
 
 Policies
 --------
 * A bad map, terrain layer or mask is rejected: one log line, an
   INVALID_INPUT status saying why, and the previous good one stays in use.
-* A bad start or goal (NaN, non-unit quaternion, another frame) is rejected
-  with INVALID_INPUT; the previous start/goal and any running plan are kept.
+* A bad start or goal (NaN, non-unit quaternion) is rejected with
+  INVALID_INPUT, one in a frame that cannot be transformed with TF_ERROR; the
+  previous start/goal and any running plan are kept.
 * A goal that arrives before a map (NO_MAP) or before a start (INVALID_INPUT,
   "no start pose received yet") is kept and planned as soon as the missing
   input arrives.
@@ -30,25 +50,28 @@ Policies
   outside the map...) publishes an empty ``plan``, so nobody follows a path to
   an old goal; a CANCELED request publishes nothing but its status.
 * The core ``World`` is built lazily, once per map / terrain / mask /
-  map-parameter change, and reused, so the planner's heuristic cache serves
-  replans from a new start.  One ``Planner`` exists per parameter set.
+  map-parameter change (or after a costmap clear), and reused, so the
+  planner's heuristic cache serves replans from a new start.  One ``Planner``
+  exists per parameter set.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import threading
 import time
 import traceback
 from dataclasses import dataclass
 
+import numpy as np
 import rclpy
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg, Path
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
+from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from terrain_planner_msgs.msg import PlannerStatus, TerrainLayer
@@ -57,9 +80,13 @@ from visualization_msgs.msg import MarkerArray
 from . import conversions as conv
 from .. import kernels
 from .actions import serve_actions
-from ..errors import InvalidInput, PlannerError, UnexpectedError, fmt_tuple
-from ..parameters import BY_NAME, PARAMETERS, MapOptions, Param, map_options_from_values, settings_from_values, \
-    values_from_settings
+from .bond import Bond, bond_available
+from .services import PlannerServices, service_types
+from .transforms import NoTransforms, Transforms, make_transforms
+from ..errors import InvalidInput, PlannerError, UnexpectedError, UnknownPlanner, fmt_tuple
+from ..parameters import BY_NAME, PARAMETERS, MapOptions, Param, footprint_overrides_radius, \
+    map_options_from_values, settings_from_values, values_from_settings
+from ..validation import invalid_pose_indices
 from ..planner import Planner
 from ..result import PlanResult, describe_levels
 from ..settings import PlannerSettings
@@ -74,9 +101,13 @@ from ..world import World, check_inflation, world_from_inputs
 # --------------------------------------------------------------------------- parameters
 
 
+#: Parameters read once, when the node is made.
+READ_ONLY = ("nav2_actions", "autostart")
+
+
 def _descriptor(p: Param) -> ParameterDescriptor:
     """The ROS descriptor of a table row: its description, range and choices."""
-    descriptor = ParameterDescriptor(description=p.description, read_only=p.name == "nav2_actions")
+    descriptor = ParameterDescriptor(description=p.description, read_only=p.name in READ_ONLY)
     if p.choices:
         descriptor.additional_constraints = "one of: " + ", ".join(p.choices)
     if p.limits is not None:
@@ -108,12 +139,14 @@ class PlanRequest:
         What made it: ``goal_pose``, ``start_pose``, ``initialpose``, ``map``,
         ``terrain``, ``terrain_mask``, ``compute_path_to_pose`` or
         ``compute_path_through_poses``.
-    start : tuple of float
-        (x [m], y [m], yaw [rad]).
+    start : tuple of float or None
+        (x [m], y [m], yaw [rad]); None = the robot's pose when planning starts (an action goal
+        with ``use_start`` false).
     goals : tuple of tuple
         One goal (x [m], y [m], yaw [rad]), or a route's goals in the given order.
     start_frame : str
-        Header frame as received ('' = the map's).
+        Header frame as received ('' = the map's); each pose is transformed into the map's frame
+        when planning starts.
     goal_frames : tuple of str
     optimize_order : bool
         A route's visiting order is chosen by cost.
@@ -121,7 +154,7 @@ class PlanRequest:
 
     seq: int
     trigger: str
-    start: tuple
+    start: tuple | None
     goals: tuple
     start_frame: str
     goal_frames: tuple
@@ -136,6 +169,9 @@ class PlanRequest:
     def is_route(self) -> bool:
         return len(self.goals) > 1 or self.trigger == "compute_path_through_poses"
 
+    def describe_start(self) -> str:
+        return "the robot's pose" if self.start is None else fmt_tuple(self.start)
+
 
 @dataclass(frozen=True)
 class PlanRecord:
@@ -144,6 +180,7 @@ class PlanRecord:
     Attributes
     ----------
     request : PlanRequest
+        With its start and goals in the map's frame, as planned.
     world : World
         The world it was planned in.
     result : PlanResult
@@ -197,6 +234,7 @@ class _Inputs:
     settings: PlannerSettings
     publish_explored: bool
     max_markers: int
+    robot_base_frame: str
 
 
 @dataclass(frozen=True)
@@ -280,94 +318,255 @@ def _latched(depth: int = 1) -> QoSProfile:
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-class PlannerNode(Node):
-    """The ``terrain_planner`` node.
+class PlannerNode(LifecycleNode):
+    """The ``terrain_planner`` node, a lifecycle node (module docstring).
 
     Parameters
     ----------
+    transforms : callable, optional
+        ``transforms(node, timeout) -> Transforms``, called at configure: where poses in other
+        frames and the robot's pose come from.  Default: TF when ``tf2_ros`` is installed
+        (:func:`.transforms.make_transforms`).
     **kwargs
-        Passed to ``rclpy.node.Node`` (``context``, ``cli_args``,
+        Passed to ``rclpy.lifecycle.LifecycleNode`` (``context``, ``cli_args``,
         ``parameter_overrides``, ``namespace``...).
 
     Raises
     ------
     InvalidInput
-        The initial parameters (defaults, overrides or parameter file) do not
-        make valid settings, e.g. an unknown heuristic, or ``nav2_actions:
-        on`` without nav2_msgs.
+        With ``autostart``, when the parameters (defaults, overrides or parameter file) do not
+        make valid settings, e.g. an unknown heuristic, or ``nav2_actions: on`` without nav2_msgs.
+        Without it the configure transition fails instead, saying why in the log.
 
     Attributes
     ----------
     kernels_time : float
         How long compiling or loading the compiled kernels took at start-up [s]: before the node
-        subscribes to anything, so no goal waits for the JIT.
+        can be configured, so no goal waits for the JIT.
+    worker : PlanningWorker or None
+        The planning thread, from configure to cleanup.
+    action_servers : list
+        From configure to cleanup.
     """
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, *, transforms=None, **kwargs) -> None:
         super().__init__("terrain_planner", **kwargs)
         self._cv = threading.Condition()
         for p in PARAMETERS:
-            self.declare_parameter(p.name, p.default, _descriptor(p))
-        self._values = {p.name: self.get_parameter(p.name).value for p in PARAMETERS}
-        self._settings = settings_from_values(self._values)
-        self._map_options = map_options_from_values(self._values)
-        self._planner = Planner(self._settings)
+            default = list(p.default) if isinstance(p.default, tuple) else p.default
+            self.declare_parameter(p.name, default, _descriptor(p))
+        self._values = self._read_parameters()
+        self._make_transforms = transforms or make_transforms
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
-        # The JIT's cost is paid here, before any subscription or action server can hand in work,
-        # so the first goal plans as fast as the later ones.
+        # The JIT's cost is paid here, before the node can be configured and hand in work, so the
+        # first goal plans as fast as the later ones.
         self.kernels_time = warm_up_kernels(self.get_logger())
 
-        # Inputs, guarded by self._cv.
-        self._occupancy = None
-        self._map_frame: str | None = None
-        self._terrain: TerrainLayerData | None = None
-        self._mask = None
-        self._mask_frame = ""
-        self._versions = [0, 0, 0]  # map, terrain, mask
-        self._start: tuple | None = None   # ((x, y, yaw), frame)
-        self._goal: tuple | None = None
-        self._goal_waiting = False  # a goal that could not be planned yet (no map / no start)
+        self._active = False
+        self._configured = False
+        self._settings: PlannerSettings | None = None
+        self._map_options: MapOptions | None = None
+        self._planner: Planner | None = None
+        self.worker: PlanningWorker | None = None
+        self.action_servers: list = []
+        self.planner_services: PlannerServices | None = None
+        self._transforms: Transforms = NoTransforms()
+        self._subscriptions_made: list = []
+        self._publishers_made: list = []
+        self._bond: Bond | None = None
+        self._transition_error = ""
+        self._plan_pub = self._markers_pub = self._status_pub = None
         self._seq = 0
-        #: The last successful plan (PlanRecord) or None; set by the worker.
-        self.last_plan: PlanRecord | None = None
-        #: Arbitration (latest wins), the worker thread and the world cache (core, ROS-free).
-        self.worker = PlanningWorker(on_error=lambda job, text: self.get_logger().error(
-            f"request #{job.seq}: reporting its result failed\n{text}"))
+        self._forget_inputs()
+        if self._values["autostart"]:
+            self._autostart()
+        else:
+            self.get_logger().info("unconfigured (autostart is false): waiting for the lifecycle manager to "
+                                   "configure and activate the node")
 
-        self._plan_pub = self.create_publisher(Path, "plan", _latched())
-        self._markers_pub = self.create_publisher(MarkerArray, "explored_states", _latched())
-        self._status_pub = self.create_publisher(
+    def _autostart(self) -> None:
+        """Configure and activate now; a failure is the constructor's (``ros2 run`` reports it)."""
+        for name, trigger in (("configure", self.trigger_configure), ("activate", self.trigger_activate)):
+            if trigger() != TransitionCallbackReturn.SUCCESS:
+                reason = self._transition_error or f"the {name} transition failed"
+                self._release()
+                raise InvalidInput(reason)
+
+    def _forget_inputs(self) -> None:
+        """No map, terrain, mask or poses (at start and after cleanup)."""
+        with self._cv:
+            self._occupancy = None
+            self._map_frame: str | None = None
+            self._terrain: TerrainLayerData | None = None
+            self._mask = None
+            self._mask_frame = ""
+            self._versions = [0, 0, 0]  # map, terrain, mask
+            self._start: tuple | None = None   # ((x, y, yaw), frame)
+            self._goal: tuple | None = None
+            self._goal_waiting = False  # a goal that could not be planned yet (no map / no start)
+            #: The last successful plan (PlanRecord) or None; set by the worker.
+            self.last_plan: PlanRecord | None = None
+
+    def _read_parameters(self) -> dict:
+        values = {}
+        for p in PARAMETERS:
+            value = self.get_parameter(p.name).value
+            values[p.name] = tuple(value) if isinstance(p.default, tuple) and value is not None else value
+        return values
+
+    # ----------------------------------------------------------------- lifecycle
+
+    @property
+    def is_active(self) -> bool:
+        """Whether the node is in the active state (accepting goals)."""
+        return self._active
+
+    def lifecycle_state(self) -> str:
+        """The state's label: ``unconfigured``, ``inactive``, ``active``, ``finalized``..."""
+        return self._state_machine.current_state[1]
+
+    def _transition(self, name: str, step) -> TransitionCallbackReturn:
+        """Run one transition's work; a refusal (InvalidInput) fails it, anything else errors it,
+        each said in the log (rclpy would swallow the exception)."""
+        self._transition_error = ""
+        try:
+            step()
+        except InvalidInput as exc:
+            self._transition_error = str(exc)
+            self.get_logger().error(f"{name} failed: {exc}")
+            return TransitionCallbackReturn.FAILURE
+        except Exception as exc:  # noqa: BLE001
+            self._transition_error = f"{type(exc).__name__}: {exc}"
+            self.get_logger().error(f"{name} failed: {self._transition_error}\n{traceback.format_exc()}")
+            return TransitionCallbackReturn.ERROR
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_configure(self, state) -> TransitionCallbackReturn:
+        result = self._transition("configure", self._configure)
+        if result != TransitionCallbackReturn.SUCCESS:
+            self._release()
+        return result
+
+    def on_activate(self, state) -> TransitionCallbackReturn:
+        result = self._transition("activate", self._activate)
+        if result != TransitionCallbackReturn.SUCCESS:
+            self._deactivate()
+            return result
+        return super().on_activate(state)   # enables the lifecycle publishers
+
+    def on_deactivate(self, state) -> TransitionCallbackReturn:
+        self._transition("deactivate", self._deactivate)
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state) -> TransitionCallbackReturn:
+        self._transition("cleanup", self._release)
+        self.get_logger().info("cleaned up: unconfigured, inputs dropped")
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state) -> TransitionCallbackReturn:
+        self._transition("shutdown", self._release)
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_error(self, state) -> TransitionCallbackReturn:
+        self._release()
+        return TransitionCallbackReturn.SUCCESS   # back to unconfigured
+
+    def _configure(self) -> None:
+        values = self._read_parameters()
+        settings, options = settings_from_values(values), map_options_from_values(values)
+        if footprint_overrides_radius(values):
+            self.get_logger().info(f"footprint and robot_radius ({values['robot_radius']} m) are both set: the "
+                                   "footprint is used, as in Nav2")
+        with self._cv:
+            self._values, self._settings, self._map_options = values, settings, options
+            self._planner = Planner(settings)
+        self.worker = PlanningWorker(policy=str(values["request_policy"]), on_error=lambda job, text:
+                                     self.get_logger().error(f"request #{job.seq}: reporting its result failed\n{text}"))
+        self._transforms = self._make_transforms(self, float(values["transform_tolerance"]))
+        self._plan_pub = self.create_lifecycle_publisher(Path, "plan", _latched())
+        self._markers_pub = self.create_lifecycle_publisher(MarkerArray, "explored_states", _latched())
+        self._status_pub = self.create_lifecycle_publisher(
             PlannerStatus, "planner_status",
             QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        self._publishers_made = [self._plan_pub, self._markers_pub, self._status_pub]
+        # The action servers exist from now on and refuse goals until the node is active.
+        self.action_servers = serve_actions(self, str(values["nav2_actions"]))
+        self._configured = True
+        s = settings
+        self.get_logger().info(
+            f"configured: v {s.vehicle.velocity} m/s, L {s.vehicle.wheelbase} m, phi_max {s.vehicle.max_steer:.4f} "
+            f"rad (rho {s.vehicle.min_turning_radius:.3f} m), heuristic {s.heuristic}, levels 1..{s.max_resolution}, "
+            f"budget {s.max_planning_time} s, {values['request_policy']} policy; frames "
+            f"{values['global_frame']!r} <- {values['robot_base_frame']!r} by {self._transforms.description}")
+
+    def _activate(self) -> None:
         # The inputs share one callback group: read one at a time, in order of arrival, under any
         # executor (run_node spins one thread).
         inputs = MutuallyExclusiveCallbackGroup()
-        self.create_subscription(OccupancyGridMsg, "map", self._on_map, _latched(), callback_group=inputs)
+        subscribe = lambda *args, **kwargs: self._subscriptions_made.append(  # noqa: E731
+            self.create_subscription(*args, callback_group=inputs, **kwargs))
+        subscribe(OccupancyGridMsg, "map", self._on_map, _latched())
         # Raw: a layer's size is checked before rclpy spends seconds deserialising it on this thread.
-        self.create_subscription(TerrainLayer, "terrain", self._on_terrain, _latched(), callback_group=inputs,
-                                 raw=True)
-        self.create_subscription(OccupancyGridMsg, "terrain_mask", self._on_mask, _latched(), callback_group=inputs)
-        # Poses: reliable and volatile, as RViz's tools publish them.
-        self.create_subscription(PoseStamped, "start_pose", lambda m: self._on_start(m, "start_pose"), 10,
-                                 callback_group=inputs)
-        self.create_subscription(PoseWithCovarianceStamped, "initialpose",
-                                 lambda m: self._on_start(m, "initialpose"), 10, callback_group=inputs)
-        self.create_subscription(PoseStamped, "goal_pose", self._on_goal, 10, callback_group=inputs)
-        # The action servers: ours always, Nav2's types as nav2_actions says.
-        try:
-            self.action_servers = serve_actions(self, str(self._values["nav2_actions"]))
-        except Exception:
-            self.worker.stop()
-            raise
-
-        s = self._settings
+        subscribe(TerrainLayer, "terrain", self._on_terrain, _latched(), raw=True)
+        subscribe(OccupancyGridMsg, "terrain_mask", self._on_mask, _latched())
+        # Poses: reliable and volatile, as RViz's tools publish them; robot_pose transient local, as
+        # amcl publishes amcl_pose (remap robot_pose:=amcl_pose).
+        subscribe(PoseStamped, "start_pose", lambda m: self._on_start(m, "start_pose"), 10)
+        subscribe(PoseWithCovarianceStamped, "initialpose", lambda m: self._on_start(m, "initialpose"), 10)
+        subscribe(PoseWithCovarianceStamped, "robot_pose", lambda m: self._on_start(m, "robot_pose"), _latched())
+        subscribe(PoseStamped, "goal_pose", self._on_goal, 10)
+        self.planner_services = PlannerServices(self, service_types(str(self._values["nav2_actions"])),
+                                        str(self._values["costmap_clear_service"]))
+        if bond_available():
+            self._bond = Bond(self, self.get_name())
+        self._active = True
         served = ", ".join(f"{a.name} ({a.glue.package})" for a in self.action_servers)
+        bond = "bond formed on 'bond'" if self._bond is not None else \
+            "no bond (the bond package is not installed: set the lifecycle manager's bond_timeout to 0.0)"
         self.get_logger().info(
-            f"ready: v {s.vehicle.velocity} m/s, L {s.vehicle.wheelbase} m, phi_max {s.vehicle.max_steer:.4f} rad "
-            f"(rho {s.vehicle.min_turning_radius:.3f} m), heuristic {s.heuristic}, levels 1..{s.max_resolution}, "
-            f"budget {s.max_planning_time} s; actions {served}; waiting for map, start_pose/initialpose and "
-            "goal_pose")
+            f"active: actions {served}; services {', '.join(self.planner_services.names)} ({self.planner_services.types.package}); "
+            f"{bond}; waiting for map, start_pose/initialpose/robot_pose and goal_pose")
+
+    def _deactivate(self) -> None:
+        """Refuse goals, end every request, unsubscribe (inputs held are kept until cleanup)."""
+        was_active, self._active = self._active, False
+        if self.worker is not None:
+            self.worker.cancel_all("the planner was deactivated")
+            # Their statuses and results go out before publishing stops (stopped at the next budget check).
+            deadline = time.monotonic() + 5.0
+            while not self.worker.idle and time.monotonic() < deadline:
+                time.sleep(0.005)
+        with self._cv:
+            self._goal, self._goal_waiting = None, False
+        for sub in self._subscriptions_made:
+            self.destroy_subscription(sub)
+        self._subscriptions_made = []
+        if self.planner_services is not None:
+            self.planner_services.destroy()
+            self.planner_services = None
+        if self._bond is not None:
+            self._bond.destroy()
+            self._bond = None
+        if was_active:
+            self.get_logger().info("deactivated: goals are refused until the node is activated again")
+
+    def _release(self) -> None:
+        """Back to unconfigured: everything configure and activate made is gone, inputs too."""
+        self._deactivate()
+        if self.worker is not None:
+            self.worker.stop(timeout=5.0)
+            self.worker = None
+        for server in self.action_servers:
+            server.destroy()
+        self.action_servers = []
+        for publisher in self._publishers_made:
+            self.destroy_lifecycle_publisher(publisher)
+        self._publishers_made = []
+        self._transforms.destroy()
+        self._transforms = NoTransforms()
+        self._configured = False
+        self._forget_inputs()
 
     # ----------------------------------------------------------------- parameters
 
@@ -393,20 +592,24 @@ class PlannerNode(Node):
         return SetParametersResult(successful=True)
 
     def _apply_parameters(self, params) -> None:
-        """Post-set callback: rebuild the settings (and, lazily, the world)."""
+        """Post-set callback: rebuild the settings (and, lazily, the world) when configured; otherwise
+        the next configure reads them."""
         try:
-            values = {p.name: self.get_parameter(p.name).value for p in PARAMETERS}
-            settings = settings_from_values(values)
-            options = map_options_from_values(values)
+            values = self._read_parameters()
             with self._cv:
                 self._values = values
-                if settings != self._settings:
-                    self._settings = settings
-                    self._planner = Planner(settings)  # its heuristic cache is per settings
-                self._map_options = options  # part of the worker's world key
+                if self._configured:
+                    settings = settings_from_values(values)
+                    if settings != self._settings:
+                        self._settings = settings
+                        self._planner = Planner(settings)  # its heuristic cache is per settings
+                    self._map_options = map_options_from_values(values)  # part of the worker's world key
+            if self.worker is not None:
+                self.worker.policy = str(values["request_policy"])
             changed = ", ".join(f"{p.name}={p.value!r}" for p in params if p.name in BY_NAME)
             if changed:
-                self.get_logger().info(f"parameters set: {changed}")
+                self.get_logger().info(f"parameters set: {changed}" + ("" if self._configured else
+                                                                       " (read at the next configure)"))
         except Exception as exc:  # validated in _check_parameters; this is a last guard
             self.get_logger().error(f"applying parameters failed: {exc}")
 
@@ -416,6 +619,8 @@ class PlannerNode(Node):
         return self.get_clock().now().to_msg()
 
     def _publish_status(self, status: PlannerStatus) -> None:
+        if self._status_pub is None:   # not configured: the request's caller gets the status itself
+            return
         try:
             self._status_pub.publish(status)
         except Exception as exc:  # context shut down while the worker finished
@@ -427,7 +632,7 @@ class PlannerNode(Node):
         ends' way to answer a request the node never planned)."""
         with self._cv:
             frame = self._map_frame or ""
-            heuristic = self._settings.heuristic
+            heuristic = (self._settings or PlannerSettings()).heuristic
         status = conv.status_from_error(exc, heuristic, frame, self._now(), prefix=prefix)
         if isinstance(exc, PlannerError):
             self.get_logger().warning(f"{what}: {status.message}")
@@ -446,7 +651,12 @@ class PlannerNode(Node):
             with self._cv:
                 inflation = self._map_options.inflation_radius
             check_inflation(inflation, grid.geometry.bounds)  # a map smaller than it would fail every plan
-            frame = msg.header.frame_id or "map"
+            with self._cv:
+                global_frame = str(self._values["global_frame"])
+            frame = msg.header.frame_id or global_frame
+            if frame != global_frame:
+                raise InvalidInput(f"the map is in frame {frame!r} but global_frame is {global_frame!r}: plans are "
+                                   "made in global_frame (set it to the map's frame)")
             with self._cv:
                 self._occupancy, self._map_frame = grid, frame
                 self._versions[0] += 1
@@ -506,7 +716,8 @@ class PlannerNode(Node):
             with self._cv:
                 map_frame = self._map_frame
             pose = msg.pose.pose if isinstance(msg, PoseWithCovarianceStamped) else msg.pose
-            start = conv.pose_from_msg(pose, msg.header.frame_id, map_frame, topic)
+            start = conv.pose_from_msg(pose, topic)
+            self._transforms.check(msg.header.frame_id, map_frame, topic)
             with self._cv:
                 self._start = (start, msg.header.frame_id)
                 plan = self._goal is not None and (self._values["replan_on_start"] or self._goal_waiting)
@@ -520,7 +731,8 @@ class PlannerNode(Node):
         try:
             with self._cv:
                 map_frame = self._map_frame
-            goal = conv.pose_from_msg(msg.pose, msg.header.frame_id, map_frame, "goal_pose")
+            goal = conv.pose_from_msg(msg.pose, "goal_pose")
+            self._transforms.check(msg.header.frame_id, map_frame, "goal_pose")
             with self._cv:
                 self._goal = (goal, msg.header.frame_id)
             self.get_logger().info(f"goal_pose: goal {fmt_tuple(goal)}")
@@ -538,7 +750,8 @@ class PlannerNode(Node):
     # ----------------------------------------------------------------- requests
 
     def latest_start(self) -> tuple | None:
-        """The latest start from ``start_pose`` / ``initialpose``: ((x, y, yaw), frame), or None."""
+        """The latest start from ``start_pose`` / ``initialpose`` / ``robot_pose``: ((x, y, yaw), frame), or
+        None."""
         with self._cv:
             return self._start
 
@@ -558,6 +771,11 @@ class PlannerNode(Node):
     def status_publisher(self):
         """The ``planner_status`` publisher (for its subscription count)."""
         return self._status_pub
+
+    @property
+    def transforms(self) -> Transforms:
+        """Where poses in other frames and the robot's pose come from (:mod:`.transforms`)."""
+        return self._transforms
 
     def map_frame(self) -> str | None:
         """The frame of the latest map, or None before one."""
@@ -594,8 +812,8 @@ class PlannerNode(Node):
         ----------
         trigger : str
             What made it (PlanRequest.trigger).
-        start : tuple
-            ((x [m], y [m], yaw [rad]), frame).
+        start : tuple or None
+            ((x [m], y [m], yaw [rad]), frame); None = the robot's pose when planning starts.
         goals : sequence of tuple
             ((x, y, yaw), frame) each: one goal, or a route's.
         optimize_order : bool
@@ -609,39 +827,98 @@ class PlannerNode(Node):
         -------
         int or None
             The request's number (for :meth:`cancel_request`), or None when it
-            was answered at once (no map yet).
+            was answered at once (no map yet, not active).
         """
         with self._cv:
-            if trigger in ACTION_TRIGGERS:
+            if not self._active:
+                missing = InvalidInput(f"the planner is not active (lifecycle state {self.lifecycle_state()}); "
+                                       "it takes no requests until it is activated")
+            elif trigger in ACTION_TRIGGERS:
                 # An action client drives the node now: the topic goal is not replanned on later map or
                 # start updates (which would preempt the client's goals).
                 self._goal, self._goal_waiting = None, False
-            if self._occupancy is None:
+            if self._active and self._occupancy is None:
                 missing = conv.NoMap("no map received yet on 'map'")
-            else:
+            elif self._active:
                 missing = None
                 self._seq += 1
-                request = PlanRequest(self._seq, trigger, tuple(start[0]), tuple(tuple(g[0]) for g in goals),
-                                      start[1], tuple(g[1] for g in goals), bool(optimize_order))
+                request = PlanRequest(self._seq, trigger, None if start is None else tuple(start[0]),
+                                      tuple(tuple(g[0]) for g in goals), "" if start is None else start[1],
+                                      tuple(g[1] for g in goals), bool(optimize_order))
                 inputs = _Inputs(self._occupancy, self._map_frame, self._terrain, self._mask, self._mask_frame,
                                  tuple(self._versions), self._map_options, self._planner, self._settings,
-                                 bool(self._values["publish_explored"]), int(self._values["max_explored_markers"]))
+                                 bool(self._values["publish_explored"]), int(self._values["max_explored_markers"]),
+                                 str(self._values["robot_base_frame"]))
+                worker = self.worker
         if missing is not None:
             status = self.reject(missing, trigger)
             if on_done is not None:
                 on_done(Outcome(None, status, Path(header=status.header)))
             return None
         goals_text = " -> ".join(fmt_tuple(g) for g in request.goals)
-        self.get_logger().info(f"request #{request.seq} ({trigger}): start {fmt_tuple(request.start)} -> {goals_text}"
+        self.get_logger().info(f"request #{request.seq} ({trigger}): start {request.describe_start()} -> {goals_text}"
                                + (" (order optimised)" if optimize_order and request.is_route else ""))
+        # Action goals outrank topic goals: a topic request never replaces or cancels one.
         job = Job(request.seq, lambda worker, cancel: self._plan(worker, cancel, request, inputs, progress),
-                  lambda result, error: self._finish(request, inputs, result, error, on_done), trigger)
-        self.worker.submit(job)
+                  lambda result, error: self._finish(request, inputs, result, error, on_done), trigger,
+                  priority=1 if trigger in ACTION_TRIGGERS else 0)
+        worker.submit(job)
         return request.seq
 
     def cancel_request(self, seq: int) -> bool:
         """Cancel request ``seq`` (an action client's cancel); it is answered CANCELED."""
-        return self.worker.cancel(seq, f"request #{seq} was canceled by its client")
+        worker = self.worker
+        return worker is not None and worker.cancel(seq, f"request #{seq} was canceled by its client")
+
+    def check_planner_id(self, planner_id: str) -> None:
+        """Refuse a planner_id that is not empty and not one of ``planner_ids`` (Nav2's rule).
+
+        Raises
+        ------
+        UnknownPlanner
+        """
+        with self._cv:
+            known = tuple(self._values["planner_ids"])
+        if planner_id and planner_id not in known:
+            raise UnknownPlanner(f"planner_id {planner_id!r} is not one of this server's planner_ids "
+                                 f"({', '.join(map(repr, known))}); leave it empty for the default")
+
+    def path_validity(self, path_msg) -> tuple[bool, list]:
+        """Nav2's ``is_path_valid``: whether a path is collision-free on the latest map, terrain and
+        footprint (:func:`..validation.invalid_pose_indices`), and the poses whose step collides.
+
+        Raises
+        ------
+        PlannerError
+            No map yet, a pose that is not a finite unit-quaternion pose, or a frame with no
+            transform.
+        """
+        with self._cv:
+            occupancy, layer, map_frame = self._occupancy, self._terrain, self._map_frame
+            mask, options, settings = self._mask, self._map_options, self._settings
+        if occupancy is None or settings is None:
+            raise conv.NoMap("no map received yet on 'map'")
+        if not path_msg.poses:
+            return False, []
+        frame = path_msg.header.frame_id
+        poses = [self._transforms.to_map(conv.pose_from_msg(p.pose, f"path pose {n}"), p.header.frame_id or frame,
+                                         map_frame, f"path pose {n}") for n, p in enumerate(path_msg.poses)]
+        # The validator reads the map itself, not the planner's inflated rasters: no inflation needed.
+        world = world_from_inputs(occupancy, layer, None if mask is None else mask[2], options.occupied_threshold,
+                                  options.allow_unknown)
+        outline = settings.footprint
+        indices = invalid_pose_indices(np.asarray(poses, dtype=float), world, settings.vehicle.min_turning_radius,
+                                       None if outline is None else outline.vertices, options.occupied_threshold,
+                                       options.allow_unknown)
+        return not indices, indices
+
+    def clear_world(self) -> None:
+        """Nav2's costmap clear: drop the cached world, so the next plan rebuilds it from the latest
+        inputs."""
+        worker = self.worker
+        if worker is not None:
+            worker.forget_world()
+        self.get_logger().info("cached world dropped (costmap clear): the next plan rebuilds it from the latest map")
 
     # ----------------------------------------------------------------- worker side
 
@@ -679,19 +956,18 @@ class PlannerNode(Node):
             # The world's build counts against the request's budget and honours its cancel.
             budget = Budget(s.max_planning_time, s.max_iterations, cancel, started=started)
             world = worker.world((inputs.versions, inputs.map_options), lambda: self._world_for(inputs, budget.check))
+            stage = "transforming the poses"
+            request = self._in_map_frame(request, inputs)
             stage = "planning"
-            conv.check_frame(request.start_frame, inputs.map_frame, "start pose")
-            for n, frame in enumerate(request.goal_frames):
-                conv.check_frame(frame, inputs.map_frame, "goal pose" if len(request.goals) == 1 else f"goal {n}")
             if request.is_route:
                 leg_progress = None if progress is None else (lambda leg, budget: progress(budget, leg))
                 route = plan_route(inputs.planner, world, request.start, request.goals, request.optimize_order,
                                    cancel, leg_progress)
-                return world, route.legs[-1], route, time.monotonic() - started
+                return world, route.legs[-1], route, time.monotonic() - started, request
             step = None if progress is None else (lambda budget: progress(budget, 0))
             result = inputs.planner.plan(world, request.start, request.goal, cancel=cancel, progress=step,
                                          started=started)
-            return world, result, None, time.monotonic() - started
+            return world, result, None, time.monotonic() - started, request
         except PlannerError as exc:
             exc.planning_time = time.monotonic() - started
             raise
@@ -699,6 +975,25 @@ class PlannerNode(Node):
             wrapped = UnexpectedError(stage, exc, traceback.format_exc())
             wrapped.planning_time = time.monotonic() - started
             raise wrapped from exc
+
+    def _in_map_frame(self, request: PlanRequest, inputs: _Inputs) -> PlanRequest:
+        """The request with its start and goals in the map's frame, the robot's pose looked up now
+        (worker thread, when planning starts, as planner_server takes it).
+
+        Raises
+        ------
+        TransformFailed
+        """
+        frame = inputs.map_frame
+        if request.start is None:
+            start = self._transforms.robot_pose(frame, inputs.robot_base_frame, self.latest_start())
+        else:
+            start = self._transforms.to_map(request.start, request.start_frame, frame, "start pose")
+        single = len(request.goals) == 1
+        goals = tuple(self._transforms.to_map(g, f, frame, "goal pose" if single else f"goals[{n}]")
+                      for n, (g, f) in enumerate(zip(request.goals, request.goal_frames)))
+        return dataclasses.replace(request, start=tuple(start), goals=goals, start_frame=frame,
+                                   goal_frames=(frame,) * len(goals))
 
     def _finish(self, request: PlanRequest, inputs: _Inputs, done, error, on_done) -> None:
         """A job's ``finish``: publish the plan, markers and status, then tell the front end (always,
@@ -744,7 +1039,7 @@ class PlannerNode(Node):
             self._log_failure(request, status, error)
             on_done(Outcome(request, status, path))
             return
-        world, result, route, elapsed = done
+        world, result, route, elapsed, request = done
         half = result.goal_half_width
         if route is None:
             levels = describe_levels(result.levels)
@@ -795,11 +1090,11 @@ class PlannerNode(Node):
     # ----------------------------------------------------------------- shutdown
 
     def destroy_node(self) -> None:
-        """Stop the worker (cancelling a running plan), then destroy the node."""
-        self.worker.stop(timeout=5.0)
-        for server in self.action_servers:
-            server.destroy()
-        super().destroy_node()
+        """Stop the worker (cancelling a running plan), release everything, then destroy the node."""
+        try:
+            self._release()
+        finally:
+            super().destroy_node()
 
 
 def code_name(code: int) -> str:
