@@ -17,7 +17,7 @@
     # The truck's outline (Nav2's format), robot frame: x forward, origin at the rear axle's centre.
     # An estimate, not a measurement (docs/beyond_the_paper.md, "Footprint"): 0.48 x 0.36 m, overhangs 0.075 m. Measure yours.
     footprint: "[[0.405, 0.18], [0.405, -0.18], [-0.075, -0.18], [-0.075, 0.18]]"
-    robot_radius: 0.0              # a round robot: set it with footprint "[]" (both set is refused)
+    robot_radius: 0.0              # a round robot: set it with footprint "[]" (with both set, the footprint is used)
     # Reverse gear: dubins = forward only (the paper); reeds_shepp adds reversing, each metre in reverse
     # costing reverse_penalty metres and each change of direction change_direction_penalty metres.
     motion_model: dubins
