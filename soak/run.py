@@ -55,13 +55,14 @@ action
     client sending 500 ``compute_path_to_pose`` goals at 50 a second
     (``use_start`` true) on a 40 x 40 m map of the spam map's kind, each goal
     from a start 3 to 10 m away, so one plan takes some tens of ms (about
-    30 ms) and a newer goal preempts most goals while they plan; every goal's
-    result is requested.  Checks: every goal is accepted; every goal gets
+    30 ms) and most goals arrive while another plans (planner_server's
+    semantics: the running plan finishes, one goal waits, a newer one
+    replaces it, ABORTED); every goal's result is requested.  Checks: every goal is accepted; every goal gets
     exactly one result (results counted per goal id, none missing after a
     drain of up to 30 s and a quiet second), reaches exactly one terminal
     state on the action's status topic, and gets one ``planner_status`` (each
-    result's status among them once); every result is CANCELED or SUCCEEDED,
-    some are CANCELED; the last goal SUCCEEDED with a path that ends at it and
+    result's status among them once); every result is ABORTED or SUCCEEDED
+    (none CANCELED: only a client's cancel is), some are ABORTED; the last goal SUCCEEDED with a path that ends at it and
     passes the validator; and the node's idle RSS after the spam (whose last
     goal is the warm-up's) is within 10 % of its idle RSS after the warm-up,
     measured as in the spam part.  That RSS grows with the goals: at 4e69af1
@@ -387,6 +388,19 @@ def _planner_exe() -> str:
     return str(path)
 
 
+def _our_action() -> str:
+    """Where the node serves our ComputePathToPose (whose result carries the PlannerStatus the soak
+    pairs with planner_status): under ``terrain_planner/`` when nav2_msgs takes the standard name."""
+    try:
+        import nav2_msgs.action  # noqa: F401
+    except ImportError:
+        return "compute_path_to_pose"
+    return "terrain_planner/compute_path_to_pose"
+
+
+OUR_ACTION = _our_action()
+
+
 def _launch_node(ns: str, node_log: Path, node_allocator: str,
                  overrides: tuple = ("max_planning_time:=60.0",)) -> subprocess.Popen:
     """The planner_node executable in its own process under namespace ``ns``, logging to ``node_log``,
@@ -466,7 +480,8 @@ def run_spam(seconds: float, rate: float, log, log_dir: Path, node_allocator: st
     goals = free_goals(occ, geometry, n_goals - 1, rng) + [final_goal]
     ns = f"/soak_{os.getpid()}"
     node_log = log_dir / "planner_node.log"
-    proc = _launch_node(ns, node_log, node_allocator)
+    # Topic-driven use, latest wins: a newer goal_pose cancels the running plan.
+    proc = _launch_node(ns, node_log, node_allocator, ("max_planning_time:=60.0", "request_policy:=latest"))
     ctx, executor, node = _client_node(ns, "soak_client")
     statuses: list[tuple[float, PlannerStatus]] = []
     plans: list = []
@@ -659,7 +674,7 @@ def run_action(seconds: float, rate: float, log, log_dir: Path, node_allocator: 
     # queue of 10 lost 4-9 of 500 acceptances, which the node had all received and answered (its
     # log holds 500 requests). A client that sends without waiting needs a queue for the burst.
     burst = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-    client = ActionClient(node, ComputePathToPose, "compute_path_to_pose", goal_service_qos_profile=burst,
+    client = ActionClient(node, ComputePathToPose, OUR_ACTION, goal_service_qos_profile=burst,
                           result_service_qos_profile=burst)
     statuses: list[PlannerStatus] = []
     node.create_subscription(PlannerStatus, "planner_status", statuses.append, 1000)
@@ -675,7 +690,7 @@ def run_action(seconds: float, rate: float, log, log_dir: Path, node_allocator: 
                 if g.status in terminal:
                     ended.setdefault(key, []).append(g.status)
 
-    node.create_subscription(GoalStatusArray, "compute_path_to_pose/_action/status", on_goal_statuses,
+    node.create_subscription(GoalStatusArray, f"{OUR_ACTION}/_action/status", on_goal_statuses,
                              qos_profile_action_status_default)
 
     def spin_until(pred, timeout):
@@ -815,8 +830,8 @@ def run_action(seconds: float, rate: float, log, log_dir: Path, node_allocator: 
             topic_missing == 0 and topic_duplicates == 0
         checks["one planner_status a goal, each result's status among them once"] = \
             len(spam_statuses) == n_goals and unmatched == 0 and out["requests_in_node_log"] == n_goals
-        checks["every result is CANCELED or SUCCEEDED"] = set(by_status) <= {"CANCELED", "SUCCEEDED"}
-        checks["some goals are preempted (CANCELED)"] = by_status.get("CANCELED", 0) > 0
+        checks["every result is ABORTED or SUCCEEDED (none CANCELED)"] = set(by_status) <= {"ABORTED", "SUCCEEDED"}
+        checks["some waiting goals are replaced by newer ones (ABORTED)"] = by_status.get("ABORTED", 0) > 0
         checks["the last goal SUCCEEDED with a path that ends at it and is valid"] = \
             last is not None and last.status == GoalStatus.STATUS_SUCCEEDED and end_ok and validated
         checks[f"node RSS idle after the spam within {RSS_GROWTH_LIMIT:.0%} of idle after the warm-up plan"] = \
@@ -1338,7 +1353,7 @@ def run_hostile(seconds: float, count: int, seed: int, log, log_dir: Path, node_
                                         durability=DurabilityPolicy.TRANSIENT_LOCAL))
     get_params = node.create_client(GetParameters, f"{ns}/terrain_planner/get_parameters")
     set_params = node.create_client(SetParameters, f"{ns}/terrain_planner/set_parameters")
-    action = ActionClient(node, ComputePathToPose, "compute_path_to_pose")
+    action = ActionClient(node, ComputePathToPose, OUR_ACTION)
     rss_peak = {"kb": 0, "step": ""}
     guard = {"limit_kb": None, "killed": None}
     current = {"label": "setup"}

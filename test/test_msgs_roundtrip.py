@@ -101,7 +101,7 @@ def test_planner_status(roundtrip):
 
     constants = dict(SUCCESS=0, NO_PATH=1, START_IN_COLLISION=2, GOAL_IN_COLLISION=3,
                      START_OUTSIDE_MAP=4, GOAL_OUTSIDE_MAP=5, INVALID_INPUT=6, TIMEOUT=7,
-                     NO_MAP=8, CANCELED=9)
+                     NO_MAP=8, CANCELED=9, GRID_TOO_LARGE=10, TF_ERROR=11, INVALID_PLANNER=12)
     assert {name: getattr(PlannerStatus, name) for name in constants} == constants
 
     sent = PlannerStatus(

@@ -62,7 +62,7 @@ def test_planner_node_starts_from_params_file_and_stops_on_sigint(tmp_path):
         proc = _start("planner_node", "--ros-args", "--params-file", str(CONFIG / "txt1.yaml"),
                       "-r", f"__ns:={_namespace()}", log=log)
         try:
-            assert _wait_for_text(log_path, "ready:", STARTUP_TIMEOUT), log_path.read_text()
+            assert _wait_for_text(log_path, "active:", STARTUP_TIMEOUT), log_path.read_text()
         finally:
             rc = _stop(proc)
     text = log_path.read_text()
@@ -101,7 +101,7 @@ def test_scenario_publisher_feeds_planner_node_across_processes(ros_context, ros
                          "-r", f"__ns:={ns}", log=plog)
         publisher = None
         try:
-            assert _wait_for_text(planner_log, "ready:", STARTUP_TIMEOUT), planner_log.read_text()
+            assert _wait_for_text(planner_log, "active:", STARTUP_TIMEOUT), planner_log.read_text()
             # planner_status is volatile: start the scenario only once this listener is matched with
             # the planner's publishers, or a quick plan's status can go out before discovery ends.
             matched = lambda: all(node.count_publishers(f"{ns}/{t}") > 0 for t in ("planner_status", "plan"))  # noqa: E731

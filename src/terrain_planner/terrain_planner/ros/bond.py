@@ -59,9 +59,11 @@ class Bond:
         self._publisher.publish(msg)
 
     def destroy(self) -> None:
-        """Break the bond (tell the other side), then stop the heartbeats."""
+        """Break the bond (tell the other side, unless ROS is already shut down), then stop the heartbeats."""
         try:
             self._publish(False)
+        except Exception:  # noqa: BLE001 - the context is gone (Ctrl-C): the manager sees the heartbeats stop
+            pass
         finally:
             self._node.destroy_timer(self._timer)
             self._node.destroy_publisher(self._publisher)
