@@ -94,7 +94,7 @@ hostile
     every input it changed is sent again as it was, and a good goal follows.
     Checks: every topic message and action goal gets exactly one
     ``planner_status`` (an action goal one result, its status among them), a
-    parameter set none; inputs to refuse get one INVALID_INPUT refusal (the
+    parameter set none; inputs to refuse get one INVALID_INPUT (TF_ERROR for a frame) refusal (the
     node's "<topic> rejected" prefix; parameters: refused by the service);
     failing goals fail and every good goal plans SUCCESS (so a refused input
     kept the previous one); every planned request's ``plan`` (same stamp) is
@@ -882,7 +882,7 @@ class HostileStep:
     """One message (or parameter set) sent to the node, and what it must get.
 
     ``kind``: map | terrain | terrain_mask | start_pose | initialpose | goal_pose | action | param
-    (``msg`` is then a (name, value) pair).  ``expect``: refuse (one INVALID_INPUT refusal; a
+    (``msg`` is then a (name, value) pair).  ``expect``: refuse (one INVALID_INPUT or TF_ERROR refusal; a
     parameter: refused by the service), failure (one status, not SUCCESS), success (SUCCESS, path to
     ``target``), accepted (one status that is not a refusal; a parameter: accepted), bounded (a
     refusal or any answer within the limits), any.  ``target``: the (x, y) [m] a goal aims at.
@@ -1386,7 +1386,8 @@ def run_hostile(seconds: float, count: int, seed: int, log, log_dir: Path, node_
     failure_counts: dict[str, int] = {}
     NAMES = {   # check key -> the name it is reported under
         "count": "every request gets exactly one planner_status (every action goal one result)",
-        "refuse": "refused inputs get one INVALID_INPUT refusal each (parameters: refused by the service)",
+        "refuse": "refused inputs get one INVALID_INPUT (TF_ERROR for a frame) refusal each (parameters: refused "
+                  "by the service)",
         "expect": "goals inside walls / outside the map fail, good goals after hostile ones plan SUCCESS "
                   "(a refused input keeps the previous one)",
         "plan": "every failed request publishes an empty plan, every SUCCESS its path to the goal",
@@ -1564,7 +1565,9 @@ def run_hostile(seconds: float, count: int, seed: int, log, log_dir: Path, node_
             elif step.expect == "accepted" and ok is not True:
                 fail("expect", f"{label}: the parameter was refused: {rec.get('param_reason', '')!r}")
         elif step.expect == "refuse":
-            if one is None or one.code != PlannerStatus.INVALID_INPUT or not _is_refusal(one):
+            # A pose in a frame without a transform is refused as TF_ERROR (Nav2's code for it).
+            if one is None or one.code not in (PlannerStatus.INVALID_INPUT, PlannerStatus.TF_ERROR) \
+                    or not _is_refusal(one):
                 fail("refuse", f"{label}: " + (f"{names.get(one.code)} {one.message[:200]!r}" if one
                                                else f"{len(got)} statuses"))
         elif step.expect == "failure":

@@ -240,8 +240,8 @@ def test_a_topic_goal_never_preempts_an_action_goal(harness, gate, policy):
     gate.set()
     done = client.result(handle)
     assert done.status == GoalStatus.STATUS_SUCCEEDED, done.result.error_msg
-    h.wait_success(n + 1)                      # then the topic goal is planned
-    assert math.dist(path_xy(h.plans[-1])[-1, :2], (6.5, 0.6)) < 0.3
+    path = h.plan_for(h.wait_success(n + 1))   # then the topic goal is planned
+    assert math.dist(path_xy(path)[-1, :2], (6.5, 0.6)) < 0.3
 
 
 def test_a_topic_goal_does_not_replace_a_pending_action_goal(harness, gate):

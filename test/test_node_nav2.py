@@ -341,3 +341,53 @@ def test_nav2_params_yaml_configures_the_node_for_a_lifecycle_manager(harness):
     assert s.goal_heading and s.goal_heading_tolerance < 0.25
     assert s.vehicle.footprint and tuple(params["planner_ids"]) == tuple(node._values["planner_ids"])
     assert np.isfinite(s.max_planning_time)
+
+
+def test_a_shutdown_while_a_goal_plans_still_answers_the_goal(harness):
+    from action_msgs.msg import GoalStatus
+
+    h = harness
+    ring = [(7.6, 1.1, 9.4, 1.3), (7.6, 2.7, 9.4, 2.9), (7.6, 1.1, 7.8, 2.9), (9.2, 1.1, 9.4, 2.9)]
+    h.start_planner(max_resolution=16, max_planning_time=60.0)
+    h.send_map(map_msg(grid(ring)))
+    assert h.spin_until(lambda: h.planner.inputs().occupancy is not None, STUCK)
+    action_type, client = _standard_client(h)
+    assert client.wait_for_server(timeout_sec=STUCK)
+    handle = _send(h, client, action_type, goal=(8.5, 2.0))
+    result = handle.get_result_async()
+    assert h.spin_until(lambda: h.planner.worker.running is not None, STUCK)
+    assert _change_state(h, "shutdown")
+    assert h.spin_until(result.done, STUCK), "the goal got no result"
+    assert result.result().status == GoalStatus.STATUS_ABORTED
+
+
+def test_a_cancel_after_the_plan_returned_is_refused_not_reported_canceled(harness, monkeypatch):
+    """A client's cancel that lands once the plan's answer is decided is rejected: the goal ends
+    with the plan it got (SUCCEEDED), never CANCELED with a path."""
+    import threading
+
+    from action_msgs.msg import GoalStatus
+    from terrain_planner.ros.node import PlannerNode
+
+    h = harness
+    h.start_planner()
+    h.send_map(map_msg())
+    assert h.spin_until(lambda: h.planner.inputs().occupancy is not None, STUCK)
+    reporting, release = threading.Event(), threading.Event()
+    report = PlannerNode._report
+
+    def held(self, *args, **kwargs):   # the plan has returned; its result is not stored yet
+        reporting.set()
+        release.wait(STUCK)
+        return report(self, *args, **kwargs)
+    monkeypatch.setattr(PlannerNode, "_report", held)
+    action_type, client = _standard_client(h)
+    assert client.wait_for_server(timeout_sec=STUCK)
+    handle = _send(h, client, action_type)
+    assert h.spin_until(reporting.is_set, STUCK)
+    cancel = handle.cancel_goal_async()
+    assert h.spin_until(cancel.done, STUCK)
+    assert not cancel.result().goals_canceling, "a cancel was accepted after the plan returned"
+    release.set()
+    done = _result(h, handle)
+    assert done.status == GoalStatus.STATUS_SUCCEEDED and done.result.path.poses

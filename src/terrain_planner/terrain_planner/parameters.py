@@ -184,10 +184,10 @@ PARAMETERS: tuple[Param, ...] = (
     Param("robot_base_frame", "node", "base_link",
           "the robot's frame, looked up in TF for an action goal with use_start false"),
     Param("transform_tolerance", "node", 0.3,
-          "longest wait for a transform, and oldest robot pose accepted from TF [s]", (0.0, 60.0)),
+          "longest wait for a transform from TF [s] (read at configure)", (0.0, 60.0)),
     Param("costmap_clear_service", "node", "global_costmap/clear_entirely_global_costmap",
           "name of the service that drops the cached world (Nav2's ClearEntireCostmap, which the stock "
-          "behaviour trees call); \"\" = none"),
+          "behaviour trees call; read at activate); \"\" = none"),
     Param("nav2_actions", "node", "auto",
           "also serve nav2_msgs' ComputePathToPose and ComputePathThroughPoses under the same names: auto "
           "(when nav2_msgs is installed), on (required), off", choices=("auto", "on", "off")),

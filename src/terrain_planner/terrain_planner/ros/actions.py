@@ -224,8 +224,9 @@ class PlanActionServer:
             if key in self._results:
                 return CancelResponse.REJECT
             seq = self._seq.get(key)
-        if seq is not None:
-            self.node.cancel_request(seq)
+        # The worker refuses once the plan has returned (its answer is decided): so do we.
+        if seq is None or not self.node.cancel_request(seq):
+            return CancelResponse.REJECT
         return CancelResponse.ACCEPT
 
     def _execute(self, goal_handle):

@@ -82,7 +82,7 @@ from .. import kernels
 from .actions import serve_actions
 from .bond import Bond, bond_available
 from .services import PlannerServices, service_types
-from .transforms import NoTransforms, Transforms, make_transforms
+from .transforms import NoTransforms, Transforms, compose, make_transforms
 from ..errors import InvalidInput, PlannerError, UnexpectedError, UnknownPlanner, fmt_tuple
 from ..parameters import BY_NAME, PARAMETERS, MapOptions, Param, footprint_overrides_radius, \
     map_options_from_values, settings_from_values, values_from_settings
@@ -390,7 +390,7 @@ class PlannerNode(LifecycleNode):
         for name, trigger in (("configure", self.trigger_configure), ("activate", self.trigger_activate)):
             if trigger() != TransitionCallbackReturn.SUCCESS:
                 reason = self._transition_error or f"the {name} transition failed"
-                self._release()
+                self.destroy_node()   # nothing of a node that cannot start is left behind
                 raise InvalidInput(reason)
 
     def _forget_inputs(self) -> None:
@@ -465,14 +465,19 @@ class PlannerNode(LifecycleNode):
         return TransitionCallbackReturn.SUCCESS
 
     def on_shutdown(self, state) -> TransitionCallbackReturn:
-        self._transition("shutdown", self._release)
+        # The action servers stay until destroy_node: the goals just ended still get their results,
+        # which the executor sends after this callback (they refuse new goals meanwhile).
+        self._transition("shutdown", lambda: self._release(keep_action_servers=True))
         return TransitionCallbackReturn.SUCCESS
 
     def on_error(self, state) -> TransitionCallbackReturn:
-        self._release()
+        self._release(keep_action_servers=True)
         return TransitionCallbackReturn.SUCCESS   # back to unconfigured
 
     def _configure(self) -> None:
+        for server in self.action_servers:   # kept by an error's cleanup for the results it sent
+            server.destroy()
+        self.action_servers = []
         values = self._read_parameters()
         settings, options = settings_from_values(values), map_options_from_values(values)
         if footprint_overrides_radius(values):
@@ -551,15 +556,18 @@ class PlannerNode(LifecycleNode):
         if was_active:
             self.get_logger().info("deactivated: goals are refused until the node is activated again")
 
-    def _release(self) -> None:
-        """Back to unconfigured: everything configure and activate made is gone, inputs too."""
+    def _release(self, keep_action_servers: bool = False) -> None:
+        """Back to unconfigured: everything configure and activate made is gone, inputs too (the
+        action servers, refusing goals, are kept with ``keep_action_servers``, for the results of
+        the goals just ended)."""
         self._deactivate()
         if self.worker is not None:
             self.worker.stop(timeout=5.0)
             self.worker = None
-        for server in self.action_servers:
-            server.destroy()
-        self.action_servers = []
+        if not keep_action_servers:
+            for server in self.action_servers:
+                server.destroy()
+            self.action_servers = []
         for publisher in self._publishers_made:
             self.destroy_lifecycle_publisher(publisher)
         self._publishers_made = []
@@ -900,9 +908,16 @@ class PlannerNode(LifecycleNode):
             raise conv.NoMap("no map received yet on 'map'")
         if not path_msg.poses:
             return False, []
-        frame = path_msg.header.frame_id
-        poses = [self._transforms.to_map(conv.pose_from_msg(p.pose, f"path pose {n}"), p.header.frame_id or frame,
-                                         map_frame, f"path pose {n}") for n, p in enumerate(path_msg.poses)]
+        # One lookup per frame (this is the executor thread: a missing transform waits once, not per pose).
+        frames: dict = {}
+        poses = []
+        for n, p in enumerate(path_msg.poses):
+            pose, frame = conv.pose_from_msg(p.pose, f"path pose {n}"), p.header.frame_id or path_msg.header.frame_id
+            if frame and frame != map_frame:
+                if frame not in frames:
+                    frames[frame] = self._transforms.lookup(map_frame, frame, "path")
+                pose = compose(frames[frame], pose)
+            poses.append(pose)
         # The validator reads the map itself, not the planner's inflated rasters: no inflation needed.
         world = world_from_inputs(occupancy, layer, None if mask is None else mask[2], options.occupied_threshold,
                                   options.allow_unknown)
