@@ -68,9 +68,9 @@ class Finish:
 _SEQ = itertools.count(1)
 
 
-def make_job(run, label="", priority=0):
+def make_job(run, label="", priority=0, slot=""):
     finish = Finish()
-    return Job(next(_SEQ), run, finish, label, priority), finish
+    return Job(next(_SEQ), run, finish, label, priority, slot), finish
 
 
 def returns(value, ran=None):
@@ -526,20 +526,28 @@ def test_queue_the_running_job_finishes_and_the_newest_pending_runs_next(queue_w
     assert b_ran == [] and c_ran == [w.thread]
 
 
-def test_a_lower_priority_job_never_replaces_a_pending_higher_one(queue_worker):
+def test_one_pending_job_per_slot_oldest_first(queue_worker):
+    """As planner_server has one pending goal per action server: a topic goal waits in its own slot
+    and does not replace a waiting action goal; each slot's newest waits; they run oldest first."""
     w = queue_worker
     release, started = threading.Event(), threading.Event()
+    order = []
     a, fa = make_job(blocks_until(release, started), "compute_path_to_pose", priority=1)
     w.submit(a)
     assert started.wait(STUCK)
-    b, fb = make_job(returns("B"), "compute_path_to_pose", priority=1)
-    w.submit(b)
-    topic, ft = make_job(returns("T"), "goal_pose")
-    w.submit(topic)                               # refused at once: an action goal is waiting
-    assert isinstance(ft.error, PlanningCanceled) and f"request #{b.seq}" in str(ft.error)
-    assert w.pending is b and not fb.done.is_set()
+    b, fb = make_job(returns("B", order), "compute_path_to_pose", priority=1)
+    route, fr = make_job(returns("R", order), "compute_path_through_poses", priority=1)
+    t1, ft1 = make_job(returns("T1", order), "goal_pose", slot="topics")
+    t2, ft2 = make_job(returns("T2", order), "start_pose", slot="topics")
+    for job in (b, route, t1, t2):
+        w.submit(job)
+    # The second topic request replaced the first (same slot); the action goals both wait.
+    assert isinstance(ft1.error, PlanningCanceled) and "superseded" in str(ft1.error)
+    assert [j.seq for j in w.pending_jobs] == [b.seq, route.seq, t2.seq] and w.pending is b
     release.set()
-    assert fa.wait() == ("released", None) and fb.wait() == ("B", None)
+    assert fa.wait() == ("released", None)
+    assert fb.wait() == ("B", None) and fr.wait() == ("R", None) and ft2.wait() == ("T2", None)
+    assert wait_for(lambda: w.idle) and len(order) == 3
 
 
 def test_latest_never_cancels_a_running_job_of_higher_priority(worker):
@@ -551,10 +559,10 @@ def test_latest_never_cancels_a_running_job_of_higher_priority(worker):
     worker.submit(topic)                          # waits behind the action goal, does not cancel it
     assert not a.cancel.is_set() and worker.pending is topic
     b, fb = make_job(returns("B"), "compute_path_to_pose", priority=1)
-    worker.submit(b)                              # an action goal replaces the pending topic goal, cancels a
-    assert isinstance(ft.error, PlanningCanceled) and a.cancel.is_set()
+    worker.submit(b)                              # a newer action goal cancels a; the topic goal still waits
+    assert a.cancel.is_set() and not ft.done.is_set()
     release.set()
-    assert fb.wait() == ("B", None)
+    assert ft.wait() == ("T", None) and fb.wait() == ("B", None)
 
 
 def test_cancel_all_and_a_policy_change(queue_worker):

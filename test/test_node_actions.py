@@ -244,25 +244,33 @@ def test_a_topic_goal_never_preempts_an_action_goal(harness, gate, policy):
     assert math.dist(path_xy(path)[-1, :2], (6.5, 0.6)) < 0.3
 
 
-def test_a_topic_goal_does_not_replace_a_pending_action_goal(harness, gate):
+def test_one_waiting_goal_per_action_and_one_for_the_topics(harness, gate):
+    """planner_server has one pending goal per action server: a waiting route is not replaced by a
+    newer to-pose goal, and a topic goal waits in a slot of its own."""
     from action_msgs.msg import GoalStatus
     from terrain_planner_msgs.msg import PlannerStatus
 
     h = harness
     _ready(h)
-    client = Client(h)
+    client, routes = Client(h), Client(h, route=True)
     first = client.send(goal=REACHABLE, start=START)
     assert _running(h)
+    route = routes.send(goals=[(6.5, 0.6), (2.0, 3.0)], start=START)
     second = client.send(goal=(6.5, 0.6), start=START)
-    assert h.spin_until(lambda: h.planner.worker.pending is not None, STUCK)
     n = len(h.statuses)
     h.send_start(*START)
-    h.send_goal(2.0, 3.0)                      # refused: an action goal is waiting
-    assert h.spin_until(lambda: len(h.statuses) > n, STUCK)
-    assert h.statuses[n].code == PlannerStatus.CANCELED and "is waiting" in h.statuses[n].message
+    h.send_goal(2.0, 3.0)
+    assert h.spin_until(lambda: len(h.planner.worker.pending_jobs) == 3, STUCK)
     gate.set()
-    assert client.result(first).status == GoalStatus.STATUS_SUCCEEDED
-    assert client.result(second).status == GoalStatus.STATUS_SUCCEEDED
+    for c, handle in ((client, first), (routes, route), (client, second)):
+        done = c.result(handle)
+        assert done.status == GoalStatus.STATUS_SUCCEEDED, done.result.error_msg
+    successes = lambda: [s for s in h.statuses[n:] if s.code == PlannerStatus.SUCCESS]  # noqa: E731
+    assert h.spin_until(lambda: len(successes()) == 4, STUCK), [(s.code, s.message) for s in h.statuses[n:]]
+    path = h.plan_for(successes()[-1])         # the topic goal, last
+    assert math.dist(path_xy(path)[-1, :2], (2.0, 3.0)) < 0.3
+    h.flush()
+    assert PlannerStatus.CANCELED not in [s.code for s in h.statuses[n:]]
 
 
 @pytest.mark.parametrize("goal,start,code,fragment", [

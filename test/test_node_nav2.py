@@ -273,6 +273,12 @@ def test_is_path_valid_true_on_a_good_path_false_with_indices_through_a_wall(har
     assert all(max(xy[i, 0], xy[i + 1, 0]) >= wall[0] - RES and min(xy[i, 0], xy[i + 1, 0]) <= wall[2] + RES
                for i in bad), bad
     assert not _call(h, client, srv.Request(path=Path())).is_valid      # an empty path is not valid
+    # Once the robot is past the wall, the stretch behind it is not checked (planner_server's rule).
+    far = xy[max(bad) + 5]
+    h.send_start(float(far[0]), float(far[1]), float(far[2]))
+    assert h.spin_until(lambda: h.planner.latest_start()[0][0] == pytest.approx(far[0]), STUCK)
+    answer = _call(h, client, srv.Request(path=path))
+    assert answer.is_valid and list(answer.invalid_pose_indices) == []
 
 
 def test_the_clear_service_makes_the_next_plan_rebuild_its_world(harness):

@@ -2,13 +2,12 @@
 
 A front end (the node's topics, its action servers, a test) hands the worker
 :class:`Job` objects.  The worker runs one at a time and holds at most one
-pending job, nothing is ever queued beyond it:
+pending job per ``slot`` (each action, and the topics, as planner_server has
+one pending goal per action server); pending jobs run oldest first, nothing
+else is ever queued:
 
-* a new job replaces the pending one, which is finished at once with
-  :class:`.errors.PlanningCanceled` ("superseded");
-* a job of lower ``priority`` (a topic goal) never replaces a pending job of
-  higher priority (an action goal): it is finished at once, superseded by the
-  one waiting;
+* a new job replaces the pending one of its slot, which is finished at once
+  with :class:`.errors.PlanningCanceled` ("superseded");
 * under the ``queue`` policy (Nav2's planner_server) the running job
   finishes; under ``latest`` a new job also cancels the running one of no
   higher priority, which stops at its next budget check;
@@ -60,8 +59,10 @@ class Job:
     label : str
         What made the request (``goal_pose``, ``compute_path_to_pose``...).
     priority : int
-        A job never replaces or cancels one of higher priority (action goals
-        outrank topic goals).
+        Under the ``latest`` policy a job never cancels a running one of
+        higher priority (action goals outrank topic goals).
+    slot : str
+        Jobs of one slot replace each other while they wait; '' = the label.
     """
 
     seq: int
@@ -69,6 +70,7 @@ class Job:
     finish: Callable
     label: str = ""
     priority: int = 0
+    slot: str = ""
     cancel: CancelToken = field(default_factory=CancelToken, repr=False)
     _finished: bool = field(default=False, repr=False)
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
@@ -106,7 +108,7 @@ class PlanningWorker:
                  policy: str = "queue") -> None:
         self._cv = threading.Condition()
         self._policy = _checked_policy(policy)
-        self._pending: Job | None = None
+        self._pending: dict[str, Job] = {}   # slot -> the job waiting in it
         self._running: Job | None = None
         self._closing = False   # the running job's run has returned: it is being finished
         self._stopping = False
@@ -131,21 +133,20 @@ class PlanningWorker:
             self._policy = value
 
     def submit(self, job: Job) -> None:
-        """Hand over a job: it replaces any pending one of no higher priority (finished as superseded),
-        and under the ``latest`` policy cancels the running one of no higher priority.  A job that
-        cannot replace the pending one, or comes after :meth:`stop`, is finished at once."""
+        """Hand over a job: it replaces the pending job of its slot (finished as superseded), and under
+        the ``latest`` policy cancels the running one of no higher priority.  After :meth:`stop` the
+        job is finished as cancelled at once."""
         refused = superseded = None
+        slot = _slot(job)
         with self._cv:
-            pending, running = self._pending, self._running
+            running = self._running
             if self._stopping:
                 refused = PlanningCanceled("the planner is shutting down")
-            elif pending is not None and pending.priority > job.priority:
-                refused = PlanningCanceled(
-                    f"request #{job.seq} ({_label(job)}) was not planned: request #{pending.seq} ({_label(pending)}) "
-                    "is waiting, and is not replaced by this kind of request")
             else:
-                superseded, self._pending = pending, job
-                if self._policy == "latest" and running is not None and running.priority <= job.priority:
+                superseded = self._pending.pop(slot, None)
+                self._pending[slot] = job
+                if self._policy == "latest" and running is not None and running.priority <= job.priority \
+                        and not self._closing:
                     running.cancel.cancel(f"request #{running.seq} was superseded by newer request #{job.seq} "
                                           f"({_label(job)})")
                 self._cv.notify()
@@ -161,8 +162,9 @@ class PlanningWorker:
         stops at its next budget check (and is finished by the worker).  False when no such job is
         pending or running, or its run has returned (its answer is decided)."""
         with self._cv:
-            if self._pending is not None and self._pending.seq == seq:
-                job, self._pending = self._pending, None
+            waiting = next((slot for slot, j in self._pending.items() if j.seq == seq), None)
+            if waiting is not None:
+                job = self._pending.pop(waiting)
             elif self._running is not None and self._running.seq == seq and not self._closing:
                 self._running.cancel.cancel(reason or f"request #{seq} was canceled")
                 return True
@@ -174,17 +176,17 @@ class PlanningWorker:
     def cancel_all(self, reason: str) -> None:
         """Cancel the pending and the running job (the running one stops at its next budget check)."""
         with self._cv:
-            pending, self._pending = self._pending, None
+            pending, self._pending = list(self._pending.values()), {}
             if self._running is not None and not self._closing:
                 self._running.cancel.cancel(reason)
-        if pending is not None:
-            self._finish(pending, None, PlanningCanceled(reason))
+        for job in pending:
+            self._finish(job, None, PlanningCanceled(reason))
 
     @property
     def idle(self) -> bool:
         """True when no job is pending or running."""
         with self._cv:
-            return self._pending is None and self._running is None
+            return not self._pending and self._running is None
 
     @property
     def running(self) -> Job | None:
@@ -194,9 +196,15 @@ class PlanningWorker:
 
     @property
     def pending(self) -> Job | None:
-        """The job waiting for the running one to stop, if any."""
+        """The oldest job waiting for the running one to finish, if any."""
         with self._cv:
-            return self._pending
+            return min(self._pending.values(), key=lambda j: j.seq, default=None)
+
+    @property
+    def pending_jobs(self) -> list:
+        """Every waiting job, oldest first."""
+        with self._cv:
+            return sorted(self._pending.values(), key=lambda j: j.seq)
 
     @property
     def running_cancel(self) -> threading.Event | None:
@@ -213,12 +221,12 @@ class PlanningWorker:
         """Cancel everything (pending and running jobs are finished as cancelled) and end the thread."""
         with self._cv:
             self._stopping = True
-            pending, self._pending = self._pending, None
+            pending, self._pending = list(self._pending.values()), {}
             if self._running is not None:
                 self._running.cancel.cancel("the planner is shutting down")
             self._cv.notify_all()
-        if pending is not None:
-            self._finish(pending, None, PlanningCanceled("the planner is shutting down"))
+        for job in pending:
+            self._finish(job, None, PlanningCanceled("the planner is shutting down"))
         if self._thread.is_alive() and self._thread is not threading.current_thread():
             self._thread.join(timeout)
 
@@ -243,11 +251,12 @@ class PlanningWorker:
     def _loop(self) -> None:
         while True:
             with self._cv:
-                while self._pending is None and not self._stopping:
+                while not self._pending and not self._stopping:
                     self._cv.wait()
                 if self._stopping:
                     return
-                job, self._pending = self._pending, None
+                oldest = min(self._pending, key=lambda slot: self._pending[slot].seq)
+                job = self._pending.pop(oldest)
                 self._running = job
             result, error = None, None
             try:
@@ -280,6 +289,10 @@ class PlanningWorker:
 
 #: A world key no inputs have (:meth:`PlanningWorker.forget_world`).
 _FORGOTTEN = object()
+
+
+def _slot(job: Job) -> str:
+    return job.slot or job.label
 
 
 def _label(job: Job) -> str:

@@ -83,7 +83,7 @@ from .actions import serve_actions
 from .bond import Bond, bond_available
 from .services import PlannerServices, service_types
 from .transforms import NoTransforms, Transforms, compose, make_transforms
-from ..errors import InvalidInput, PlannerError, UnexpectedError, UnknownPlanner, fmt_tuple
+from ..errors import InvalidInput, PlannerError, TransformFailed, UnexpectedError, UnknownPlanner, fmt_tuple
 from ..parameters import BY_NAME, PARAMETERS, MapOptions, Param, footprint_overrides_radius, \
     map_options_from_values, settings_from_values, values_from_settings
 from ..validation import invalid_pose_indices
@@ -866,10 +866,12 @@ class PlannerNode(LifecycleNode):
         goals_text = " -> ".join(fmt_tuple(g) for g in request.goals)
         self.get_logger().info(f"request #{request.seq} ({trigger}): start {request.describe_start()} -> {goals_text}"
                                + (" (order optimised)" if optimize_order and request.is_route else ""))
-        # Action goals outrank topic goals: a topic request never replaces or cancels one.
+        # One waiting request per action and one for the topics (planner_server has one pending goal per
+        # action server); action goals outrank topic goals, so a topic request never cancels one.
+        action = trigger in ACTION_TRIGGERS
         job = Job(request.seq, lambda worker, cancel: self._plan(worker, cancel, request, inputs, progress),
                   lambda result, error: self._finish(request, inputs, result, error, on_done), trigger,
-                  priority=1 if trigger in ACTION_TRIGGERS else 0)
+                  priority=1 if action else 0, slot=trigger if action else "topics")
         worker.submit(job)
         return request.seq
 
@@ -893,7 +895,8 @@ class PlannerNode(LifecycleNode):
 
     def path_validity(self, path_msg) -> tuple[bool, list]:
         """Nav2's ``is_path_valid``: whether a path is collision-free on the latest map, terrain and
-        footprint (:func:`..validation.invalid_pose_indices`), and the poses whose step collides.
+        footprint (:func:`..validation.invalid_pose_indices`), from the pose closest to the robot on
+        (all of it when the robot's pose is unknown), and the poses whose step collides.
 
         Raises
         ------
@@ -921,10 +924,18 @@ class PlannerNode(LifecycleNode):
         # The validator reads the map itself, not the planner's inflated rasters: no inflation needed.
         world = world_from_inputs(occupancy, layer, None if mask is None else mask[2], options.occupied_threshold,
                                   options.allow_unknown)
+        # As planner_server: from the pose closest to the robot on (the stretch behind it is driven).
+        xy = np.asarray(poses, dtype=float)
+        try:
+            robot = self._transforms.robot_pose(map_frame, str(self._values["robot_base_frame"]), self.latest_start())
+            first = int(np.argmin(np.hypot(xy[:, 0] - robot[0], xy[:, 1] - robot[1])))
+        except TransformFailed:
+            first = 0
         outline = settings.footprint
-        indices = invalid_pose_indices(np.asarray(poses, dtype=float), world, settings.vehicle.min_turning_radius,
+        indices = invalid_pose_indices(xy[first:], world, settings.vehicle.min_turning_radius,
                                        None if outline is None else outline.vertices, options.occupied_threshold,
                                        options.allow_unknown)
+        indices = [first + i for i in indices]
         return not indices, indices
 
     def clear_world(self) -> None:
