@@ -1,6 +1,7 @@
 """Figures drawn like the paper's: terrain grey (darker = costlier), obstacles
 black, explored arcs blue, the path as yellow squares, the start as a pink
 triangle pointing along its heading, the goal region as a green rectangle.
+:func:`plot_track` draws a simulated drive over the plan, with its cross-track error and steering.
 """
 
 from __future__ import annotations
@@ -86,6 +87,90 @@ def plot_plan(path, world, start, goal, result=None, goal_half_width=None, title
     else:
         from .settings import PlannerSettings
         half = result.goal_half_width if result is not None else PlannerSettings().goal_half_width()
+    _draw_ends(ax, world, start, goal, half, title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)
+
+
+def plot_track(path, world, start, goal, result, drive, goal_half_width=None, title=None) -> str:
+    """Draw a plan and the simulated car's drive along it into a PNG file.
+
+    Top: the map with the planned path and the driven one (the rear axle's track).  Below it,
+    along the path's arc length s: the cross-track error, and the steering angle the tracker
+    commanded, the one the servo held and the one the path asks for, atan(L kappa).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        Output PNG.
+    world : World
+    start : sequence of float
+        (x [m], y [m], theta [rad]).
+    goal : sequence of float
+        (x [m], y [m], ...).
+    result : PlanResult
+        The plan driven.
+    drive : tracking.Drive
+        The drive (:func:`.tracking.drive`).
+    goal_half_width : float, optional
+        Goal region half-width [m]; the result's by default.
+    title : str, optional
+
+    Returns
+    -------
+    str
+        The file written.
+    """
+    xmin, ymin, xmax, ymax = world.bounds
+    width = 8.0
+    height = max(2.5, width * (ymax - ymin) / (xmax - xmin))
+    fig, (ax, eax, sax) = plt.subplots(3, 1, figsize=(width, height + 4.0),
+                                       gridspec_kw={"height_ratios": [height, 2.0, 2.0]})
+    _draw_world(ax, world)
+    report = drive.report
+    ax.plot(result.path[:, 0], result.path[:, 1], color="goldenrod", lw=2.4, zorder=4,
+            label=f"planned {result.length:.2f} m")
+    ax.plot(drive.x, drive.y, color="crimson", lw=0.9, zorder=5,
+            label=f"driven, max {report.max_cross_track_m * 1000:.1f} mm off")
+    if result.footprint:
+        _draw_footprint(ax, result.footprint, drive.poses[np.linspace(0, len(drive.x) - 1, 12).astype(int)])
+    ax.legend(loc="upper right", fontsize=7)
+    _draw_ends(ax, world, start, goal, result.goal_half_width if goal_half_width is None else goal_half_width,
+               title)
+    s = drive.progress
+    eax.plot(s, drive.cross_track * 1000, color="crimson", lw=1.0)
+    eax.axhline(0.0, color="grey", lw=0.6, ls=":")
+    eax.set_ylabel("cross-track [mm]")
+    eax.set_title(f"cross-track error (+ left): max {report.max_cross_track_m * 1000:.1f} mm, "
+                  f"rms {report.rms_cross_track_m * 1000:.1f} mm", fontsize=8)
+    sax.plot(s, drive.planned_steer, color="goldenrod", lw=2.0, label="planned atan(L kappa)")
+    sax.plot(s, drive.steer_command, color="tab:blue", lw=0.8, label="commanded")
+    sax.plot(s, drive.steer, color="crimson", lw=0.9, ls="--", label="servo")
+    if drive.saturated.any():
+        sax.scatter(s[drive.saturated], drive.steer[drive.saturated], s=6, c="black", zorder=5,
+                    label=f"at the rate limit {report.steering_rate_saturated_s:.2f} s")
+    lock = drive.model.max_steer
+    sax.axhline(lock, color="grey", lw=0.6, ls=":")
+    sax.axhline(-lock, color="grey", lw=0.6, ls=":")
+    sax.set_ylabel("steer [rad]")
+    sax.set_xlabel("s along the path [m]")
+    sax.set_title("steering", fontsize=8)
+    sax.legend(loc="upper right", fontsize=6, ncol=2)
+    for axis in (eax, sax):
+        axis.set_xlim(0, max(float(s[-1]), 1e-3))
+        for cusp in np.flatnonzero(np.diff(drive.direction)) + 1:
+            axis.axvline(s[cusp], color="navy", lw=0.6, ls="--")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)
+
+
+def _draw_ends(ax, world, start, goal, half, title) -> None:
+    """The goal square of half-width ``half`` [m], the start's triangle, the map's limits and labels."""
+    xmin, ymin, xmax, ymax = world.bounds
     ax.add_patch(Rectangle((goal[0] - half, goal[1] - half), 2 * half, 2 * half, fill=False,
                            edgecolor="green", lw=2, zorder=6))
     x, y, theta = start[:3]
@@ -101,10 +186,6 @@ def plot_plan(path, world, start, goal, result=None, goal_half_width=None, title
     ax.set_ylabel("y [m]")
     if title:
         ax.set_title(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return str(path)
 
 
 def _draw_reverse(ax, result) -> None:
@@ -119,11 +200,16 @@ def _draw_reverse(ax, result) -> None:
                    label=f"{len(cusps)} cusps")
         ax.legend(loc="upper right", fontsize=7)
     if result.footprint:
-        outline = np.asarray(result.footprint + (result.footprint[0],))
-        for x, y, theta in result.path[np.linspace(0, len(result.path) - 1, 12).astype(int)]:
-            c, s = math.cos(theta), math.sin(theta)
-            ax.plot(x + c * outline[:, 0] - s * outline[:, 1], y + s * outline[:, 0] + c * outline[:, 1],
-                    color="darkorange", lw=0.7, zorder=5)
+        _draw_footprint(ax, result.footprint, result.path[np.linspace(0, len(result.path) - 1, 12).astype(int)])
+
+
+def _draw_footprint(ax, footprint, poses) -> None:
+    """The outline (vertices [m], robot frame) at each of ``poses`` (x [m], y [m], theta [rad])."""
+    outline = np.asarray(tuple(footprint) + (tuple(footprint)[0],), dtype=float)
+    for x, y, theta in poses:
+        c, s = math.cos(theta), math.sin(theta)
+        ax.plot(x + c * outline[:, 0] - s * outline[:, 1], y + s * outline[:, 0] + c * outline[:, 1],
+                color="darkorange", lw=0.7, zorder=5)
 
 
 def _draw_world(ax, world) -> None:
