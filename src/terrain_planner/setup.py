@@ -51,6 +51,7 @@ setup(
         'console_scripts': [
             'planner_node = terrain_planner.ros.node:main',
             'scenario_publisher = terrain_planner.ros.scenario_publisher:main',
+            'sim_robot = terrain_planner.ros.sim_robot:main',
         ],
     },
 )
