@@ -32,6 +32,7 @@ sys.path.insert(0, str(HERE))
 
 import quality  # noqa: E402
 import scale  # noqa: E402
+import tracking_rows  # noqa: E402
 from worlds import field_100m, field_200m, maze_50m, world_from  # noqa: E402
 
 from terrain_planner.maps import mask_cost_grid  # noqa: E402
@@ -542,6 +543,10 @@ def main() -> int:
         print("\ncontinuous curvature against the Dubins-optimised path:", flush=True)
         extra["curvature"], found, extra["sigma_sweep"] = quality.curvature_rows(args.runs)
         extra_targets += found
+    if not args.only or "tracking" in args.only:
+        print("\ntracking: the simulated TXT-1 drives each plan, CC and Dubins, at 1, 2 and 3 m/s:", flush=True)
+        extra["tracking"], found, extra["tracking_sweep"] = tracking_rows.tracking_rows(quality._curvature_cases())
+        extra_targets += found
     if not args.only or "scale" in args.only:
         print(f"\nscale: map sides {', '.join(f'{v:g}' for v in scale.SIDES)} m at {scale.RESOLUTION} m, "
               "one process each:", flush=True)
@@ -604,6 +609,10 @@ def main() -> int:
                   "|---|---|---|---|"]
         lines += [f"| {w['sigma_max']:.2f} | {w['median_pct']:+.2f} % | {w['worst_pct']:+.2f} % | "
                   f"{w['cc_cases']}/{w['cases']} |" for w in extra["sigma_sweep"]]
+    if "tracking" in extra:
+        lines += ["", "Tracking: the simulated TXT-1 (servo 3 rad/s, 50 Hz, CurvatureTracker) drives each plan at 1 m/s:",
+                  ""]
+        lines += tracking_rows.markdown(extra["tracking"], extra["tracking_sweep"])
     if targets:
         lines += ["", "Targets, judged on the fastest run:", "", "| target | limit | measured | met |", "|---|---|---|---|"]
         lines += [f"| {t['target']} | {t['limit']} | {t['measured']}{' ' + t['unit'] if t['unit'] else ''} | {'yes' if t['met'] else '**missed**'} |"

@@ -102,10 +102,10 @@ def test_dubins_path_is_followed_worse_than_cc(runs):
 
 
 def test_human_summary_prints_the_plan_and_the_nine_figures():
-    code, out, err = track(SCENARIO, "--tracker", "pure_pursuit", "--steering-lag", "0.02")
+    code, out, err = track(SCENARIO, "--steering-lag", "0.02")
     assert code == 0 and err == ""
     assert out.startswith("exp2_large_area: path found")
-    for needle in ("compiled kernels ready in", "tracked by the pure pursuit tracker at 1 m/s",
+    for needle in ("compiled kernels ready in", "tracked by the curvature tracker at 1 m/s",
                    "lag 0.02 s", "cross-track error: max", "rms", "heading error: max",
                    "rate limit for", "lateral acceleration max", "lateral jerk max", "goal reached",
                    "from the path's end", "collisions"):
@@ -182,3 +182,11 @@ def test_plot_writes_a_png(tmp_path):
     assert cli.main(["plan", str(SCENARIO), "--plot", str(plan_png)]) == 0
     with Image.open(plan_png) as image:
         assert image.size[0] == width and height > image.size[1]
+
+
+def test_a_drive_that_collides_exits_1_even_at_the_goal():
+    """Pure pursuit cuts exp2's corners through the obstacles: it reaches the goal, but a car that hit
+    something did not drive the plan."""
+    code, reply = track_json(SCENARIO, "--tracker", "pure_pursuit")
+    assert reply["tracking"]["reached_goal"] and reply["tracking"]["collisions"] > 0
+    assert code == 1

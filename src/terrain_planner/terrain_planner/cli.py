@@ -8,7 +8,7 @@ cheapest order found (:mod:`.routes`), with the same exit codes.  ``track SCENAR
 every ``plan`` option plus a simulated car's (:mod:`.simulation`), plans as ``plan`` does, drives
 the plan in closed loop (:func:`.tracking.drive`) and prints the tracking figures (``--json``: the
 plan's object under ``plan``, the figures under ``tracking``); it exits 0 when the car reached the
-goal, 1 when planning failed or it did not, 2 for bad input, and refuses ``--route``.  The compiled kernels are
+goal without a collision, 1 when planning failed or it did not, 2 for bad input, and refuses ``--route``.  The compiled kernels are
 compiled or loaded once per process before the plan (:func:`.kernels.warm_up`): the summary
 says how long that took, the JSON has it as ``kernels_warm_up_s``, and ``planning_time_s`` leaves
 it out.  ``reproduce`` runs the
@@ -408,7 +408,8 @@ def cmd_track(args) -> int:
         else:
             plot_track(args.plot, scenario.world, scenario.start, scenario.goal, result, run,
                        title=f"{_plot_title(scenario)}, {args.tracker} tracker at {model.speed:g} m/s")
-    code = 1 if run is None or not run.report.reached_goal else 0
+    # The car must get there without touching anything: a collision fails the drive as a miss does.
+    code = 1 if run is None or not run.report.reached_goal or run.report.collisions else 0
     if args.json:
         print(json.dumps(_track_json(scenario, result, error, warm_up, model, args.tracker, tracker, run, note)))
         return code

@@ -701,14 +701,19 @@ def drive(poses, model: CarModel | None = None, tracker=None, world=None, footpr
                  reference.curvature_at(s, last), e_y, e_psi, 0.0, reference.directions[last], s, False))
     cols = [np.array(c) for c in zip(*rows)]
     (t_a, x_a, y_a, yaw_a, steer_a, cmd_a, kappa_a, ey_a, epsi_a, v_a, dir_a, s_a, sat_a) = cols
-    report = _report(model, reference, t_a, x_a, y_a, yaw_a, steer_a, ey_a, epsi_a, v_a, dir_a, sat_a.astype(bool),
-                     world, _footprint_vertices(footprint), goal, goal_tolerance, heading_tolerance)
+    report = tracking_report(model, reference, t_a, x_a, y_a, yaw_a, steer_a, ey_a, epsi_a, v_a, dir_a,
+                             sat_a.astype(bool), world, _footprint_vertices(footprint), goal, goal_tolerance,
+                             heading_tolerance)
     return Drive(t_a, x_a, y_a, yaw_a, steer_a, cmd_a, kappa_a, ey_a, epsi_a, v_a, dir_a.astype(np.int64), s_a,
                  sat_a.astype(bool), report, reference, model)
 
 
-def _report(model, reference, t, x, y, yaw, steer, e_y, e_psi, v, direction, saturated, world, footprint, goal,
-            goal_tolerance, heading_tolerance) -> TrackingReport:
+def tracking_report(model, reference, t, x, y, yaw, steer, e_y, e_psi, v, direction, saturated, world, footprint,
+                    goal, goal_tolerance, heading_tolerance) -> TrackingReport:
+    """The figures of one drive from its samples (:func:`drive`'s, or a node's that steps the same
+    loop): arrays per control step of time t [s], pose x, y [m], yaw [rad], steer [rad], the errors
+    e_y [m] and e_psi [rad], speed v [m/s], direction (+1 / -1) and whether the servo's rate limit
+    cut the command; ``world`` and ``footprint`` for the collision count (None: none counted)."""
     dt, L = model.dt, model.wheelbase
     kappa = np.tan(steer) / L
     a_lat = v * v * kappa

@@ -729,7 +729,11 @@ class PlannerNode(LifecycleNode):
             with self._cv:
                 self._start = (start, msg.header.frame_id)
                 plan = self._goal is not None and (self._values["replan_on_start"] or self._goal_waiting)
-            self.get_logger().info(f"{topic}: start {fmt_tuple(start)}" + ("" if plan else " stored"))
+            line = f"{topic}: start {fmt_tuple(start)}" + ("" if plan else " stored")
+            if topic == "robot_pose" and not plan:   # a localiser (or sim_robot) publishes it at several Hz
+                self.get_logger().debug(line)
+            else:
+                self.get_logger().info(line)
             if plan:
                 self._request_plan(topic)
         except Exception as exc:

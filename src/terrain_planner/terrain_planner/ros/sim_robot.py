@@ -51,7 +51,7 @@ from std_msgs.msg import String
 
 from ..errors import InvalidInput
 from ..simulation import CarModel, CarState, Servo, advance, wrap
-from ..tracking import CurvatureTracker, Progress, Reference, TrackingReport, _report
+from ..tracking import CurvatureTracker, Progress, Reference, TrackingReport, tracking_report
 from . import conversions as conv
 
 # A segment ends when the progress is this close to its end [m] (as tracking.drive).
@@ -249,7 +249,7 @@ class Follower:
         self._run = None
         self.velocity = 0.0
         self.last_drive = {"path_length_m": float(ref.length), "drive_time_s": float(run.t)}
-        return _report(self.model, ref, t, x, y, yaw, steer, ey, epsi, v, direction, saturated.astype(bool),
+        return tracking_report(self.model, ref, t, x, y, yaw, steer, ey, epsi, v, direction, saturated.astype(bool),
                        None, None, run.goal, self.goal_tolerance, 0.1)
 
 
