@@ -35,7 +35,8 @@ def _drive_case(world, start, goal, settings, speed: float, cc: bool) -> dict:
     model = CarModel.from_vehicle(planned.vehicle)
     outline = planned.footprint
     run = drive(result.path, model, world=world, footprint=None if outline is None else outline.vertices,
-                goal=goal if planned.goal_heading else goal[:2], goal_tolerance=result.goal_half_width)
+                goal=goal if planned.goal_heading else goal[:2], goal_tolerance=result.goal_half_width,
+                heading_tolerance=planned.goal_heading_tolerance if planned.goal_heading else 0.1)
     return {**run.report.to_dict(), "length_m": result.length, "continuous": result.continuous_curvature,
             "sigma_max": planned.vehicle.curvature_rate}
 

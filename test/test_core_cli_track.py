@@ -190,3 +190,16 @@ def test_a_drive_that_collides_exits_1_even_at_the_goal():
     code, reply = track_json(SCENARIO, "--tracker", "pure_pursuit")
     assert reply["tracking"]["reached_goal"] and reply["tracking"]["collisions"] > 0
     assert code == 1
+
+
+def test_a_start_already_in_the_goal_is_a_standing_drive(tmp_path):
+    """plan answers SUCCESS with a one-pose path: track has nothing to drive and says so (exit 0)."""
+    import yaml
+
+    data = yaml.safe_load(SCENARIO.read_text())
+    data["goal"] = list(data["start"][:2])
+    one = tmp_path / "standing.yaml"
+    one.write_text(yaml.safe_dump(data))
+    code, reply = track_json(one)
+    assert code == 0, reply
+    assert reply["plan"]["found"] and reply["tracking"]["reached_goal"] and reply["tracking"]["samples"] == 0

@@ -43,6 +43,17 @@ REPORT_KEYS = {"max_cross_track_m", "rms_cross_track_m", "max_heading_error_rad"
                "max_lateral_accel", "max_lateral_jerk", "final_position_error_m", "reached_goal", "collisions"}
 
 
+def largest_steering_jump(poses, model: CarModel) -> float:
+    """The largest change of steering angle atan(L kappa) between consecutive steps of a path in one
+    gear [rad]:
+    :func:`junction_bound` is derived for jumps of at most the lock (straight to full lock), not for
+    a full-left to full-right reversal, which takes the servo twice as long."""
+    ref = Reference.from_poses(poses)
+    jumps = np.abs(np.diff(np.arctan(model.wheelbase * ref.step_curvature)))
+    same_gear = ref.step_direction[1:] == ref.step_direction[:-1]   # at a cusp the car stands while the servo turns
+    return float(jumps[same_gear].max(initial=0.0))
+
+
 def junction_bound(model: CarModel, steps: int = 20000) -> float:
     """|dC| [m]: distance between the centres of the path's full-lock circle and the car's after the
     servo ramps from straight to full lock at its rate, starting at the junction (fine midpoint
@@ -221,6 +232,7 @@ def test_cc_path_on_two_walls_is_followed_within_the_derived_bound_without_rate_
     assert rep.reached_goal and rep.collisions == 0 and rep.final_position_error_m < 0.005
     assert rep.max_lateral_accel == pytest.approx(TXT1.speed ** 2 / TXT1.min_turning_radius, rel=0.01)
     dubins = drive(plans[False].path, TXT1, world=world, goal=goal).report
+    assert largest_steering_jump(plans[False].path, TXT1) <= 1.01 * TXT1.max_steer   # the bound's premise
     assert 3 * rep.max_cross_track_m < dubins.max_cross_track_m <= junction_bound(TXT1)
     assert dubins.steering_rate_saturated_s > 0
     assert set(rep.to_dict()) == REPORT_KEYS
@@ -241,6 +253,7 @@ def test_cc_path_on_exp2_large_area_within_the_derived_bound(exp2_plans):
     assert drive(plans[True].path, lagging, unpreviewed).report.max_cross_track_m > \
         drive(plans[True].path, lagging).report.max_cross_track_m
     dubins = drive(plans[False].path, TXT1, world=sc.world).report
+    assert largest_steering_jump(plans[False].path, TXT1) <= 1.01 * TXT1.max_steer   # the bound's premise
     assert rep.max_cross_track_m < dubins.max_cross_track_m <= junction_bound(TXT1)
 
 
@@ -278,6 +291,7 @@ def test_reeds_shepp_path_with_a_cusp_reaches_its_goal():
               goal=goal, goal_tolerance=result.goal_half_width, heading_tolerance=0.2)
     assert set(d.direction) == {1, -1}
     assert d.report.reached_goal and d.report.collisions == 0
+    assert largest_steering_jump(result.path, TXT1) <= 1.01 * TXT1.max_steer   # the bound's premise
     assert d.report.max_cross_track_m <= junction_bound(TXT1)
     # It stood on the cusp: the first sample in the new gear stands, level with the cusp point (its
     # distance from it no more than the cross-track error and 2 mm along).
@@ -352,3 +366,26 @@ def test_drive_arrays_and_report():
         drive(poses, TXT1, goal_tolerance=0.0)
     with pytest.raises(InvalidInput, match="model"):
         drive(poses, "txt1")
+
+
+def test_dead_time_rounds_half_a_step_up():
+    """At 50 Hz: 0.01 s is half a step (1), 0.03 s one and a half (2), 0.05 s two and a half (3)."""
+    assert [CarModel.txt1(dead_time=t).dead_steps for t in (0.0, 0.01, 0.03, 0.05, 0.07)] == [0, 1, 2, 3, 4]
+
+
+@pytest.mark.parametrize("overrides", [dict(speed_error=-0.7), dict(max_lateral_accel=0.1)],
+                         ids=["slow_by_70_percent", "lateral_accel_0.1"])
+def test_a_slowed_car_still_has_time_to_reach_the_goal(overrides):
+    """The drive's time limit counts the slowest speed the car drives, not the commanded one."""
+    model = CarModel.txt1(**overrides)
+    rho = model.min_turning_radius
+    th = np.linspace(0.0, math.pi, 60)
+    poses = np.column_stack([rho * np.sin(th), rho * (1 - np.cos(th)), th])
+    d = drive(poses, model)
+    assert d.report.reached_goal and d.report.final_position_error_m < 0.01
+
+
+def test_a_command_beyond_the_lock_is_the_lock_not_the_rate_limit():
+    servo = Servo(TXT1, steer=TXT1.max_steer)
+    servo.update(2 * TXT1.max_steer)
+    assert servo.steer == TXT1.max_steer and not servo.saturated

@@ -31,7 +31,7 @@ class StaticTransforms:
         class Table(Transforms):
             description = "a static table (test)"
 
-            def lookup(self, target, source, what):
+            def lookup(self, target, source, what, wait=True):
                 if (target, source) not in table:
                     raise TransformFailed(f"no transform from {source!r} to {target!r} for the {what}")
                 return table[(target, source)]

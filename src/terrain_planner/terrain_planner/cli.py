@@ -31,6 +31,8 @@ import math
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from . import kernels
 from .errors import InvalidInput, PlannerError, UnexpectedError
 from .heuristics import HEURISTICS
@@ -391,6 +393,9 @@ def cmd_track(args) -> int:
         return _refuse(args, "invalid arguments: ", exc)
     result, error, warm_up = _plan_once(scenario)
     run = None
+    if result is not None and len(np.unique(np.asarray(result.path)[:, :2], axis=0)) < 2:
+        # The start is already in the goal region: the plan is one pose, there is nothing to drive.
+        return _standing(args, scenario, result, error, warm_up, model, tracker, note)
     if result is not None:
         from .tracking import drive
 
@@ -419,6 +424,21 @@ def cmd_track(args) -> int:
         if args.plot:
             print(f"  picture: {args.plot}")
     return code
+
+
+def _standing(args, scenario, result, error, warm_up, model, tracker, note) -> int:
+    """``track`` of a one-pose plan: the car stands where the plan is; every figure is zero, exit 0."""
+    figures = {"max_cross_track_m": 0.0, "rms_cross_track_m": 0.0, "max_heading_error_rad": 0.0,
+               "steering_rate_saturated_s": 0.0, "max_lateral_accel": 0.0, "max_lateral_jerk": 0.0,
+               "final_position_error_m": 0.0, "reached_goal": True, "collisions": 0, "drive_time_s": 0.0,
+               "samples": 0, "cusps": 0}
+    if args.json:
+        reply = _track_json(scenario, result, error, warm_up, model, args.tracker, tracker, None, note)
+        print(json.dumps({**reply, "tracking": figures}))
+        return 0
+    _print_plan(scenario, args, result, error, warm_up)
+    print("  the start is in the goal region: a one-pose plan, nothing to drive (goal reached)")
+    return 0
 
 
 def cmd_reproduce(args) -> int:

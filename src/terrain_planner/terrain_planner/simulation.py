@@ -142,7 +142,7 @@ class CarModel:
     @property
     def dead_steps(self) -> int:
         """The dead time in whole control steps."""
-        return int(round(self.dead_time * self.control_rate))
+        return int(math.floor(self.dead_time * self.control_rate + 0.5 + 1e-9))   # half a step rounds up
 
     @property
     def min_turning_radius(self) -> float:
@@ -207,6 +207,8 @@ class Servo:
         if self._buffer:
             self._buffer.append(command)
             command = self._buffer.popleft()
+        # A command beyond the lock is the lock (so the rate limit is not blamed for what the lock holds).
+        command = max(-self.model.max_steer, min(self.model.max_steer, command))
         change = (command - self.steer) * self._gain
         self.saturated = abs(change) > self._max_step * (1 + _RATE_SLACK)
         change = max(-self._max_step, min(self._max_step, change))

@@ -474,8 +474,9 @@ class TrackingReport:
         Whether the car stopped inside the goal square (and within the heading tolerance when
         the goal has a heading).
     collisions : int
-        Driven poses whose step to the next collides with the world
-        (:func:`.validation.invalid_pose_indices`, with the footprint); 0 without a world.
+        Driven poses (one a control step, so the count grows with ``control_rate``) whose step to
+        the next collides with the world (:func:`.validation.invalid_pose_indices`, with the
+        footprint); 0 without a world.  Any count above 0 means the car touched something.
     """
 
     max_cross_track_m: float
@@ -641,7 +642,7 @@ def drive(poses, model: CarModel | None = None, tracker=None, world=None, footpr
     settle_time = 2 * model.max_steer / model.max_steering_rate + model.dead_steps * dt + 5 * model.steering_lag \
         + 2 * dt
     if time_limit is None:
-        time_limit = 3 * reference.length / model.speed + len(reference.segments) * settle_time
+        time_limit = default_time_limit(reference, model, settle_time)
     elif isinstance(time_limit, bool) or not isinstance(time_limit, (int, float)) or not time_limit > 0:
         raise InvalidInput(f"time_limit must be a number > 0 s, got {time_limit!r}")
     preview_time = model.servo_delay + dt
@@ -706,6 +707,18 @@ def drive(poses, model: CarModel | None = None, tracker=None, world=None, footpr
                              heading_tolerance)
     return Drive(t_a, x_a, y_a, yaw_a, steer_a, cmd_a, kappa_a, ey_a, epsi_a, v_a, dir_a.astype(np.int64), s_a,
                  sat_a.astype(bool), report, reference, model)
+
+
+def default_time_limit(reference: Reference, model: CarModel, settle_time: float) -> float:
+    """How long a drive may take before it counts as stuck [s]: three times the path at the slowest
+    speed the car drives (the commanded speed with its speed error, lowered where the lateral
+    acceleration limit asks for it on the path's tightest curvature), plus the servo's settling
+    before each segment."""
+    speed = model.speed * (1.0 + model.speed_error)
+    kappa = float(np.abs(reference.curvature).max(initial=0.0))
+    if math.isfinite(model.max_lateral_accel) and kappa > 0:
+        speed = min(speed, math.sqrt(model.max_lateral_accel / kappa) * (1.0 + model.speed_error))
+    return 3 * reference.length / speed + len(reference.segments) * settle_time
 
 
 def tracking_report(model, reference, t, x, y, yaw, steer, e_y, e_psi, v, direction, saturated, world, footprint,

@@ -176,7 +176,8 @@ def _report(status: PlannerStatus, plans, planner: PlannerNode) -> int:
 
 def _drive(executor, nodes: list, planner: PlannerNode, ns: dict, real_time_factor: float) -> int:
     """Drive the published plan with ``sim_robot`` (the planner's vehicle, from the plan's start) on
-    ``executor``; print its tracking figures.  0 when it reported, 1 when it did not in time."""
+    ``executor``; print its tracking figures.  0 when the car reached the goal, 1 when it did not or
+    did not finish in time."""
     record = planner.last_plan
     vehicle = planner.settings.vehicle
     x, y, yaw = (float(v) for v in record.result.path[0])
@@ -186,6 +187,7 @@ def _drive(executor, nodes: list, planner: PlannerNode, ns: dict, real_time_fact
         Parameter("max_steering_angle", value=float(vehicle.max_steer)),
         Parameter("max_steering_rate", value=float(vehicle.max_steering_rate)),
         Parameter("real_time_factor", value=float(real_time_factor)),
+        Parameter("goal_tolerance", value=float(record.goal_half_width)),
         # The planner logs every robot_pose it is sent: once a simulated second keeps the demo readable.
         Parameter("pose_rate", value=1.0)], **ns)
     nodes.append(sim)
@@ -213,7 +215,7 @@ def _drive(executor, nodes: list, planner: PlannerNode, ns: dict, real_time_fact
           f"{r['max_lateral_accel']:.2f} m/s^2, jerk max {r['max_lateral_jerk']:.2f} m/s^3; stopped "
           f"{1000 * r['final_position_error_m']:.1f} mm from the end, "
           + ("goal reached" if r["reached_goal"] else "goal NOT reached"))
-    return 0
+    return 0 if r["reached_goal"] else 1
 
 
 def _picture(status: PlannerStatus, planner: PlannerNode, scenario, out: Path) -> None:

@@ -235,6 +235,7 @@ class _Inputs:
     publish_explored: bool
     max_markers: int
     robot_base_frame: str
+    generation: int
 
 
 @dataclass(frozen=True)
@@ -377,6 +378,7 @@ class PlannerNode(LifecycleNode):
         self._bond: Bond | None = None
         self._transition_error = ""
         self._plan_pub = self._markers_pub = self._status_pub = None
+        self._generation = 0   # configurations so far: a request of an older one leaves no trace
         self._seq = 0
         self._forget_inputs()
         if self._values["autostart"]:
@@ -486,6 +488,7 @@ class PlannerNode(LifecycleNode):
         with self._cv:
             self._values, self._settings, self._map_options = values, settings, options
             self._planner = Planner(settings)
+            self._generation += 1
         self.worker = PlanningWorker(policy=str(values["request_policy"]), on_error=lambda job, text:
                                      self.get_logger().error(f"request #{job.seq}: reporting its result failed\n{text}"))
         self._transforms = self._make_transforms(self, float(values["transform_tolerance"]))
@@ -571,6 +574,7 @@ class PlannerNode(LifecycleNode):
         for publisher in self._publishers_made:
             self.destroy_lifecycle_publisher(publisher)
         self._publishers_made = []
+        self._plan_pub = self._markers_pub = self._status_pub = None
         self._transforms.destroy()
         self._transforms = NoTransforms()
         self._configured = False
@@ -860,7 +864,7 @@ class PlannerNode(LifecycleNode):
                 inputs = _Inputs(self._occupancy, self._map_frame, self._terrain, self._mask, self._mask_frame,
                                  tuple(self._versions), self._map_options, self._planner, self._settings,
                                  bool(self._values["publish_explored"]), int(self._values["max_explored_markers"]),
-                                 str(self._values["robot_base_frame"]))
+                                 str(self._values["robot_base_frame"]), self._generation)
                 worker = self.worker
         if missing is not None:
             status = self.reject(missing, trigger)
@@ -922,7 +926,7 @@ class PlannerNode(LifecycleNode):
             pose, frame = conv.pose_from_msg(p.pose, f"path pose {n}"), p.header.frame_id or path_msg.header.frame_id
             if frame and frame != map_frame:
                 if frame not in frames:
-                    frames[frame] = self._transforms.lookup(map_frame, frame, "path")
+                    frames[frame] = self._transforms.lookup(map_frame, frame, "path", wait=False)
                 pose = compose(frames[frame], pose)
             poses.append(pose)
         # The validator reads the map itself, not the planner's inflated rasters: no inflation needed.
@@ -931,7 +935,8 @@ class PlannerNode(LifecycleNode):
         # As planner_server: from the pose closest to the robot on (the stretch behind it is driven).
         xy = np.asarray(poses, dtype=float)
         try:
-            robot = self._transforms.robot_pose(map_frame, str(self._values["robot_base_frame"]), self.latest_start())
+            robot = self._transforms.robot_pose(map_frame, str(self._values["robot_base_frame"]), self.latest_start(),
+                                                wait=False)
             first = int(np.argmin(np.hypot(xy[:, 0] - robot[0], xy[:, 1] - robot[1])))
         except TransformFailed:
             first = 0
@@ -1087,7 +1092,8 @@ class PlannerNode(LifecycleNode):
             status = conv.status_from_route(route, s, frame, stamp)
             self.get_logger().info(f"request #{request.seq}: SUCCESS: {status.message}")
             path = conv.path_to_msg(route, frame, stamp)
-        self.last_plan = PlanRecord(request, world, result, half, route)
+        if inputs.generation == self._generation:   # not a plan of a configuration cleaned up since
+            self.last_plan = PlanRecord(request, world, result, half, route)
         self._publish(self._plan_pub, path)
         if inputs.publish_explored:
             # A route draws its last leg's search, from the route's start to the goal visited last.
@@ -1111,6 +1117,8 @@ class PlannerNode(LifecycleNode):
             pass
 
     def _publish(self, publisher, msg) -> None:
+        if publisher is None:   # released (cleanup): nobody is subscribed to a destroyed publisher
+            return
         try:
             publisher.publish(msg)
         except Exception as exc:

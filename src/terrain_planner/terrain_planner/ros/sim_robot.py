@@ -51,7 +51,7 @@ from std_msgs.msg import String
 
 from ..errors import InvalidInput
 from ..simulation import CarModel, CarState, Servo, advance, wrap
-from ..tracking import CurvatureTracker, Progress, Reference, TrackingReport, tracking_report
+from ..tracking import CurvatureTracker, Progress, Reference, TrackingReport, default_time_limit, tracking_report
 from . import conversions as conv
 
 # A segment ends when the progress is this close to its end [m] (as tracking.drive).
@@ -165,7 +165,7 @@ class Follower:
             return
         reference = Reference.from_poses(poses)
         end = np.asarray(poses, dtype=float)[-1]
-        time_limit = 3 * reference.length / self.model.speed + len(reference.segments) * self._settle_time
+        time_limit = default_time_limit(reference, self.model, self._settle_time)
         # The car may have driven on while the plan was made: look for it as far along as it is
         # from the plan's start (a point at arc length s lies within s of the start).
         away = math.hypot(self.state.x - reference.x[0], self.state.y - reference.y[0])

@@ -49,8 +49,10 @@ class Transforms:
     #: One line for the log at start-up.
     description = ""
 
-    def lookup(self, target: str, source: str, what: str) -> tuple:
-        """The planar transform (x [m], y [m], yaw [rad]) of frame ``source`` in frame ``target``.
+    def lookup(self, target: str, source: str, what: str, wait: bool = True) -> tuple:
+        """The planar transform (x [m], y [m], yaw [rad]) of frame ``source`` in frame ``target``;
+        ``wait`` False: only what is known now (on the executor thread, which also fills a TF
+        buffer, a wait could not be served).
 
         Raises
         ------
@@ -74,7 +76,7 @@ class Transforms:
             return tuple(pose)
         return compose(self.lookup(map_frame, frame, what), pose)
 
-    def robot_pose(self, map_frame: str, base_frame: str, latest) -> tuple:
+    def robot_pose(self, map_frame: str, base_frame: str, latest, wait: bool = True) -> tuple:
         """Where the robot is (x [m], y [m], yaw [rad]) in ``map_frame``.
 
         Parameters
@@ -83,12 +85,14 @@ class Transforms:
         latest : tuple or None
             The latest pose received on the robot pose topics, ((x, y, yaw), frame), which a source
             without TF falls back on.
+        wait : bool
+            As in :meth:`lookup`.
 
         Raises
         ------
         TransformFailed
         """
-        return self.lookup(map_frame, base_frame, f"robot's pose ({base_frame!r} in {map_frame!r})")
+        return self.lookup(map_frame, base_frame, f"robot's pose ({base_frame!r} in {map_frame!r})", wait)
 
     def destroy(self) -> None:
         """Release what the source holds (subscriptions)."""
@@ -99,7 +103,7 @@ class NoTransforms(Transforms):
 
     description = "no TF (tf2_ros is not installed): poses must be in the map's frame"
 
-    def lookup(self, target: str, source: str, what: str) -> tuple:
+    def lookup(self, target: str, source: str, what: str, wait: bool = True) -> tuple:
         raise TransformFailed(f"no transform from {source!r} to {target!r} for the {what}: tf2_ros is not "
                               f"installed (the PyPI route has no TF), so poses must be in the map's frame {target!r}")
 
@@ -107,7 +111,7 @@ class NoTransforms(Transforms):
         if frame and map_frame is not None and frame != map_frame:
             self.lookup(map_frame, frame, what)
 
-    def robot_pose(self, map_frame: str, base_frame: str, latest) -> tuple:
+    def robot_pose(self, map_frame: str, base_frame: str, latest, wait: bool = True) -> tuple:
         if latest is None:
             raise TransformFailed(f"the robot's pose is unknown: tf2_ros is not installed, so there is no "
                                   f"{base_frame!r} -> {map_frame!r} transform, and nothing has been received on "
@@ -137,11 +141,13 @@ class Tf2Transforms(Transforms):
         self.listener = tf2_ros.TransformListener(self.buffer, node)
         self.description = f"TF (tf2_ros), waiting up to {self._seconds} s for a transform"
 
-    def lookup(self, target: str, source: str, what: str) -> tuple:
+    def lookup(self, target: str, source: str, what: str, wait: bool = True) -> tuple:
+        from rclpy.duration import Duration
         from rclpy.time import Time
 
         try:
-            stamped = self.buffer.lookup_transform(target, source, Time(), timeout=self._timeout)
+            stamped = self.buffer.lookup_transform(target, source, Time(),
+                                                   timeout=self._timeout if wait else Duration(seconds=0.0))
         except self._tf2.TransformException as exc:
             raise TransformFailed(f"no transform from {source!r} to {target!r} for the {what} within "
                                   f"{self._seconds} s: {exc}") from exc
