@@ -21,16 +21,20 @@ CC_LIMIT_M = 0.01
 SPEEDS = (1.0, 2.0, 3.0)
 
 
-def _at_speed(settings, speed: float):
-    """The settings for a car driven at ``speed``: the planner's sigma_max = rate / (v L)."""
+#: The headroom row: plans made with this fraction of rate / (v L), leaving the feedback some rate.
+HEADROOM = 0.95
+
+
+def _at_speed(settings, speed: float, margin: float = 1.0):
+    """The settings for a car driven at ``speed``: the planner's sigma_max = margin x rate / (v L)."""
     v = settings.vehicle
-    sigma = v.max_steering_rate / (speed * v.wheelbase)
+    sigma = margin * v.max_steering_rate / (speed * v.wheelbase)
     return dataclasses.replace(settings, vehicle=dataclasses.replace(v, velocity=speed, max_curvature_rate=sigma))
 
 
-def _drive_case(world, start, goal, settings, speed: float, cc: bool) -> dict:
+def _drive_case(world, start, goal, settings, speed: float, cc: bool, margin: float = 1.0) -> dict:
     """Plan (CC or Dubins) at ``speed`` and drive the plan; the report's figures and the plan's facts."""
-    planned = _at_speed(dataclasses.replace(settings, continuous_curvature=cc), speed)
+    planned = _at_speed(dataclasses.replace(settings, continuous_curvature=cc), speed, margin)
     result = Planner(planned).plan(world, start, goal)
     model = CarModel.from_vehicle(planned.vehicle)
     outline = planned.footprint
@@ -63,6 +67,14 @@ def tracking_rows(cases) -> tuple[list, list, list]:
                   f"Dubins max {1000 * dubins['max_cross_track_m']:7.2f} mm, at the limit "
                   f"{dubins['steering_rate_saturated_s']:.2f} s; reached {cc['reached_goal']}/{dubins['reached_goal']}",
                   flush=True)
+    # Where a CC path meets the rate limit, the same plan with headroom for the feedback.
+    for r in rows:
+        if r["cc"]["continuous"] and r["cc"]["steering_rate_saturated_s"] > 0:
+            name, world, start, goal, settings = next(c for c in cases if c[0] == r["case"])
+            r["cc_headroom"] = _drive_case(world, start, goal, settings, 1.0, True, HEADROOM)
+            h = r["cc_headroom"]
+            print(f"{r['case']:24s} CC planned at {HEADROOM} x rate / (v L): max {1000 * h['max_cross_track_m']:.2f} mm, "
+                  f"at the rate limit {h['steering_rate_saturated_s']:.2f} s", flush=True)
     followed = [r for r in rows if r["cc"]["continuous"]]
     worst = max((r["cc"]["max_cross_track_m"] for r in followed), default=0.0)
     saturated = max((r["cc"]["steering_rate_saturated_s"] for r in followed), default=0.0)
@@ -95,6 +107,11 @@ def markdown(rows, sweep) -> list[str]:
                      f"{1000 * d['max_cross_track_m']:.1f} | {1000 * d['rms_cross_track_m']:.1f} | "
                      f"{d['steering_rate_saturated_s']:.2f} | {c['max_lateral_accel']:.2f} / {d['max_lateral_accel']:.2f} | "
                      f"{'yes' if c['reached_goal'] and d['reached_goal'] else 'no'} |")
+    for r in rows:
+        if "cc_headroom" in r:
+            h = r["cc_headroom"]
+            lines += ["", f"{r['case']} planned with sigma_max = {HEADROOM} x rate / (v L) (headroom for the feedback): "
+                      f"CC max {1000 * h['max_cross_track_m']:.2f} mm, {h['steering_rate_saturated_s']:.2f} s at the rate limit."]
     lines += ["", "Speed sweep (sigma_max = 3 rad/s / (v L)):", "",
               "| case | v m/s | sigma_max 1/m^2 | CC max mm | CC at limit s | Dubins max mm | Dubins at limit s |",
               "|---|---|---|---|---|---|---|"]
