@@ -122,17 +122,23 @@ def test_lifecycle_unconfigured_inactive_active_deactivated_cleanup_configure(ha
     assert node.lifecycle_state() == "finalized" and node.worker is None
 
 
-def test_deactivate_ends_a_running_plan_aborted_not_canceled(harness):
-    from action_msgs.msg import GoalStatus
-
-    h = harness
+def _long_goal(h):
+    """The planner with a walled-in goal being planned (it searches for tens of seconds): the action
+    type and the goal's handle."""
     ring = [(7.6, 1.1, 9.4, 1.3), (7.6, 2.7, 9.4, 2.9), (7.6, 1.1, 7.8, 2.9), (9.2, 1.1, 9.4, 2.9)]
     h.start_planner(max_resolution=16, max_planning_time=60.0)
     h.send_map(map_msg(grid(ring)))
     assert h.spin_until(lambda: h.planner.inputs().occupancy is not None, STUCK)
     action_type, client = _standard_client(h)
     assert client.wait_for_server(timeout_sec=STUCK)
-    handle = _send(h, client, action_type, goal=(8.5, 2.0))
+    return action_type, _send(h, client, action_type, goal=(8.5, 2.0))
+
+
+def test_deactivate_ends_a_running_plan_aborted_not_canceled(harness):
+    from action_msgs.msg import GoalStatus
+
+    h = harness
+    action_type, handle = _long_goal(h)
     assert h.spin_until(lambda: h.planner.worker.running is not None, STUCK)
     assert _change_state(h, "deactivate")
     done = _result(h, handle)
@@ -353,13 +359,7 @@ def test_a_shutdown_while_a_goal_plans_still_answers_the_goal(harness):
     from action_msgs.msg import GoalStatus
 
     h = harness
-    ring = [(7.6, 1.1, 9.4, 1.3), (7.6, 2.7, 9.4, 2.9), (7.6, 1.1, 7.8, 2.9), (9.2, 1.1, 9.4, 2.9)]
-    h.start_planner(max_resolution=16, max_planning_time=60.0)
-    h.send_map(map_msg(grid(ring)))
-    assert h.spin_until(lambda: h.planner.inputs().occupancy is not None, STUCK)
-    action_type, client = _standard_client(h)
-    assert client.wait_for_server(timeout_sec=STUCK)
-    handle = _send(h, client, action_type, goal=(8.5, 2.0))
+    action_type, handle = _long_goal(h)
     result = handle.get_result_async()
     assert h.spin_until(lambda: h.planner.worker.running is not None, STUCK)
     assert _change_state(h, "shutdown")

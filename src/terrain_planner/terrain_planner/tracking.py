@@ -23,7 +23,7 @@ import numpy as np
 
 from .errors import InvalidInput
 from .simulation import CarModel, CarState, Servo, advance, wrap
-from .validation import invalid_pose_indices, path_directions
+from .validation import as_posed_path, invalid_pose_indices, path_directions
 
 # Steps shorter than this are standing still (a cusp point given twice) [m].
 _STILL = 1e-9
@@ -114,13 +114,9 @@ class Reference:
             Not an (M, 3) array of finite poses, or fewer than two distinct positions.
         """
         try:
-            arr = np.asarray(poses, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise InvalidInput(f"poses must be an (M, 3) array of numbers ({exc})") from None
-        if arr.ndim != 2 or arr.shape[1] != 3:
-            raise InvalidInput(f"poses must be an (M, 3) array (x, y, yaw), got shape {arr.shape}")
-        if not np.isfinite(arr).all():
-            raise InvalidInput("poses contain NaN or infinite values")
+            arr = as_posed_path(poses)
+        except ValueError as exc:
+            raise InvalidInput(f"poses: {exc}") from None
         gaps = np.hypot(*np.diff(arr[:, :2], axis=0).T)
         keep = np.concatenate([[True], gaps > _STILL])
         arr = arr[keep]

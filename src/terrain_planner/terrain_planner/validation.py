@@ -161,7 +161,7 @@ def _grid_segments(xy: np.ndarray, geometry, bad: np.ndarray, outside_bad: bool)
 _STILL = 1e-9   # steps at most this long [m] are standing still
 
 
-def _as_posed_path(path) -> np.ndarray:
+def as_posed_path(path) -> np.ndarray:
     """``path`` as an (M, 3) float array of finite poses, or ValueError."""
     try:
         arr = np.asarray(path, dtype=float)
@@ -216,7 +216,7 @@ def path_directions(path) -> np.ndarray:
     ValueError
         If ``path`` is not an (M, 3) array of finite numbers.
     """
-    return _directions(_as_posed_path(path))
+    return _directions(as_posed_path(path))
 
 
 def count_cusps(path) -> int:
