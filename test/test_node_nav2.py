@@ -3,7 +3,8 @@ goals, the services the stock behaviour trees call, the bond, and the footprint 
 
 The lifecycle is driven through the node's own ``change_state`` service, as Nav2's lifecycle_manager
 drives it.  TF is a stand-in transform source with the same interface as the tf2_ros one (tf2_ros is
-not on the PyPI route); the node's code that uses it is the same.
+not on the PyPI route); the node's code that uses it is the same.  Tf2Transforms itself, against a
+stand-in tf2_ros module, is in test_node_transforms.py.
 """
 import math
 
