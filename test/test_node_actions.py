@@ -77,8 +77,10 @@ def gate(monkeypatch):
     plans" without depending on how long a plan takes."""
     import threading
 
+    from terrain_planner import kernels
     from terrain_planner.planner import Planner
 
+    kernels.warm_up()    # its plans are not gated (run alone, a test would wait STUCK s for each)
     event, plan = threading.Event(), Planner.plan
 
     def gated(self, *args, **kwargs):
@@ -432,3 +434,54 @@ def test_an_action_goal_is_not_preempted_by_an_old_topic_goal_replanned_on_a_map
     cancel = handle.cancel_goal_async()
     assert h.spin_until(cancel.done, STUCK)
     assert client.result(handle).status == GoalStatus.STATUS_CANCELED
+
+
+@pytest.fixture
+def threaded_harness(ros_context):
+    """A harness on a MultiThreadedExecutor (as ``make demo`` runs the node)."""
+    from rclpy.executors import MultiThreadedExecutor
+
+    from node_harness import Harness
+
+    executor = MultiThreadedExecutor(num_threads=4, context=ros_context)
+    h = Harness(ros_context, executor)
+    try:
+        yield h
+    finally:
+        h.close()
+        executor.shutdown()
+
+
+def test_on_a_threaded_executor_a_waiting_goals_accepted_cancel_ends_it_canceled(threaded_harness, gate,
+                                                                                 monkeypatch):
+    """A waiting goal's cancel finishes its request inside the cancel callback; the goal must not
+    execute until rclpy has applied the cancel, even with the thread preempted in between (a
+    group-less task ran it on another thread: ABORTED, the cancel refused, or no result at all)."""
+    import time
+
+    from action_msgs.msg import GoalStatus
+    from rclpy.action import CancelResponse
+    from terrain_planner.ros.actions import PlanActionServer
+
+    accept = PlanActionServer._cancel
+
+    def preempted(self, goal_handle):
+        answer = accept(self, goal_handle)
+        if answer == CancelResponse.ACCEPT:
+            time.sleep(0.3)      # the thread loses the core before rclpy applies CANCEL_GOAL
+        return answer
+    monkeypatch.setattr(PlanActionServer, "_cancel", preempted)
+    h = threaded_harness
+    _ready(h)
+    client = Client(h)
+    first = client.send(goal=REACHABLE, start=START)
+    assert _running(h)
+    second = client.send(goal=(6.5, 0.6), start=START)
+    assert h.spin_until(lambda: h.planner.worker.pending is not None, STUCK)
+    cancel = second.cancel_goal_async()
+    assert h.spin_until(cancel.done, STUCK)
+    assert len(cancel.result().goals_canceling) == 1
+    done = client.result(second)
+    assert done.status == GoalStatus.STATUS_CANCELED and done.result.error_code == 0, done.result.error_msg
+    gate.set()
+    assert client.result(first).status == GoalStatus.STATUS_SUCCEEDED

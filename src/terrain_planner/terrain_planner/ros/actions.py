@@ -14,8 +14,12 @@ rclpy runs an action's execute callback on the executor thread; an
 keeps re-running pending tasks), which would take a core from the planner.
 So the goal is handed to the node's worker when it is accepted, the goal
 stays ACCEPTED while it plans (feedback flows meanwhile), and when the
-worker finishes the request it calls ``execute`` on the goal: the execute
-callback then only reports the result that is ready.
+worker finishes the request it stores the result and wakes the server's
+callback group (a guard condition), which calls ``execute`` on the goal: the
+execute callback then only reports the result that is ready.  The wake-up
+shares the group of the server's cancel handling, so under a multi-threaded
+executor a client's cancel is applied either wholly before the goal executes
+(CANCELED) or is refused (the result is ready).
 
 planner_server's goal semantics
 -------------------------------
@@ -169,15 +173,23 @@ class PlanActionServer:
         self._lock = threading.Lock()
         self._seq: dict[bytes, int] = {}       # goal id -> request number
         self._results: dict[bytes, tuple] = {}  # goal id -> (Result, status code)
+        self._ready: list = []                   # goal handles whose result is stored, to execute
+        group = node.default_callback_group
         # A finished goal's result is kept RESULT_TIMEOUT s for its client to fetch (rclpy's default,
         # 15 min, kept ~10 kB a goal: under a goal spam the node grew without bound).
         self._server = ActionServer(node, glue.action_type, glue.name, execute_callback=self._execute,
                                     goal_callback=self._goal,
                                     handle_accepted_callback=self._accepted, cancel_callback=self._cancel,
-                                    result_timeout=RESULT_TIMEOUT)
+                                    result_timeout=RESULT_TIMEOUT, callback_group=group)
+        # Results are handed to the server's own callback group: under a multi-threaded executor a
+        # group-less task could run while rclpy is still applying a cancel this server accepted
+        # (check-then-EXECUTE against CANCEL_GOAL: a goal ABORTED after its cancel was accepted, or
+        # left CANCELING with no result).
+        self._ready_signal = node.create_guard_condition(self._execute_ready, callback_group=group)
 
     def destroy(self) -> None:
         self._server.destroy()
+        self.node.destroy_guard_condition(self._ready_signal)
 
     # ----------------------------------------------------------------- executor thread
 
@@ -228,6 +240,14 @@ class PlanActionServer:
         if seq is None or not self.node.cancel_request(seq):
             return CancelResponse.REJECT
         return CancelResponse.ACCEPT
+
+    def _execute_ready(self) -> None:
+        """Execute the goals whose result is stored (the server's callback group: after any cancel
+        being handled is applied)."""
+        with self._lock:
+            ready, self._ready = self._ready, []
+        for goal_handle in ready:
+            goal_handle.execute()
 
     def _execute(self, goal_handle):
         """Report the result that is ready, ending the goal in the state it earned."""
@@ -301,13 +321,17 @@ class PlanActionServer:
         finally:  # whatever happened above, the goal gets its (possibly partial) result
             with self._lock:
                 self._results[bytes(goal_handle.goal_id.uuid)] = (result, status.code)
-            # On the executor's thread, where a client's cancel is applied too: from here the goal's
-            # check-then-EXECUTE could interleave with CANCEL_GOAL and leave the goal without a result.
-            executor = self.node.executor
-            if executor is not None:
-                executor.create_task(goal_handle.execute)
-            else:
-                goal_handle.execute()
+                self._ready.append(goal_handle)
+            # Executed in the server's callback group, never from here: from the worker thread, or
+            # from inside this server's cancel callback, the goal's check-then-EXECUTE could meet
+            # CANCEL_GOAL.
+            if self.node.executor is not None:
+                try:
+                    self._ready_signal.trigger()
+                except Exception as exc:  # noqa: BLE001 - the node is being destroyed: no client to answer
+                    self.node.get_logger().warning(f"{self.name}: a result could not be reported: {exc}")
+            else:   # not spun (yet): nothing else can be handling this server's goals
+                self._execute_ready()
 
 
 class _NoGoals(InvalidInput):
