@@ -102,3 +102,20 @@ def harness(ros_context, ros_executor):
         yield h
     finally:
         h.close()
+
+
+@pytest.fixture
+def threaded_harness(ros_context):
+    """A :class:`node_harness.Harness` on a MultiThreadedExecutor (as ``make demo`` runs the node):
+    the inputs' callback group runs beside the lifecycle's and the actions'."""
+    from rclpy.executors import MultiThreadedExecutor
+
+    from node_harness import Harness
+
+    executor = MultiThreadedExecutor(num_threads=4, context=ros_context)
+    h = Harness(ros_context, executor)
+    try:
+        yield h
+    finally:
+        h.close()
+        executor.shutdown()

@@ -436,22 +436,6 @@ def test_an_action_goal_is_not_preempted_by_an_old_topic_goal_replanned_on_a_map
     assert client.result(handle).status == GoalStatus.STATUS_CANCELED
 
 
-@pytest.fixture
-def threaded_harness(ros_context):
-    """A harness on a MultiThreadedExecutor (as ``make demo`` runs the node)."""
-    from rclpy.executors import MultiThreadedExecutor
-
-    from node_harness import Harness
-
-    executor = MultiThreadedExecutor(num_threads=4, context=ros_context)
-    h = Harness(ros_context, executor)
-    try:
-        yield h
-    finally:
-        h.close()
-        executor.shutdown()
-
-
 def test_on_a_threaded_executor_a_waiting_goals_accepted_cancel_ends_it_canceled(threaded_harness, gate,
                                                                                  monkeypatch):
     """A waiting goal's cancel finishes its request inside the cancel callback; the goal must not

@@ -398,3 +398,94 @@ def test_a_cancel_after_the_plan_returned_is_refused_not_reported_canceled(harne
     release.set()
     done = _result(h, handle)
     assert done.status == GoalStatus.STATUS_SUCCEEDED and done.result.path.poses
+
+
+# --- Deactivate and cleanup against input callbacks already running (a MultiThreadedExecutor runs the
+# inputs' group beside the lifecycle's). The sleeps stand for a thread losing its core, or a large map's
+# conversion: they widen a window, they do not time anything.
+
+def test_a_topic_request_admitted_as_deactivate_begins_is_ended_by_it(threaded_harness, monkeypatch):
+    import threading
+    import time
+
+    from terrain_planner import worker as worker_module
+    from terrain_planner_msgs.msg import PlannerStatus
+
+    submit, admitted = worker_module.PlanningWorker.submit, threading.Event()
+
+    def preempted(self, job):
+        if job.label == "goal_pose":
+            admitted.set()
+            time.sleep(0.5)      # between "the node is active" and the hand-over
+        return submit(self, job)
+    monkeypatch.setattr(worker_module.PlanningWorker, "submit", preempted)
+    h = threaded_harness
+    h.start_planner(replan_on_start=False)
+    h.send_map(map_msg())
+    h.send_start(*START)
+    assert h.spin_until(lambda: h.planner.latest_start() is not None and h.planner.inputs().occupancy is not None,
+                        STUCK)
+    n = len(h.statuses)
+    h.send_goal(*REACHABLE)
+    assert h.spin_until(admitted.is_set, STUCK)
+    assert _change_state(h, "deactivate")
+    h.spin_for(1.0)
+    statuses = h.statuses[n:]
+    assert len(statuses) == 1, [s.message for s in statuses]      # the request was answered, once
+    assert statuses[0].code != PlannerStatus.SUCCESS and "deactivated" in statuses[0].message
+    assert h.planner.last_plan is None, "a plan was made while the node was inactive"
+
+
+def test_a_map_converted_across_a_cleanup_is_not_kept(threaded_harness, monkeypatch):
+    import threading
+    import time
+
+    from terrain_planner.ros import conversions as conv
+
+    h = threaded_harness
+    h.start_planner()
+    convert, converting = conv.occupancy_from_msg, threading.Event()
+
+    def slow(msg, *args, **kwargs):
+        grid_ = convert(msg, *args, **kwargs)
+        converting.set()
+        time.sleep(0.5)
+        return grid_
+    monkeypatch.setattr(conv, "occupancy_from_msg", slow)
+    h.send_map(map_msg())
+    assert h.spin_until(converting.is_set, STUCK)
+    assert _change_state(h, "deactivate") and _change_state(h, "cleanup")
+    h.spin_for(1.0)
+    assert h.planner.inputs().occupancy is None, "a map received before the cleanup outlived it"
+
+
+def test_a_goal_pose_read_across_a_deactivate_is_not_planned_on_reactivation(threaded_harness, monkeypatch):
+    import threading
+    import time
+
+    from terrain_planner.ros import conversions as conv
+
+    h = threaded_harness
+    h.start_planner()
+    h.send_map(map_msg())
+    h.send_start(*START)
+    assert h.spin_until(lambda: h.planner.latest_start() is not None and h.planner.inputs().occupancy is not None,
+                        STUCK)
+    read, reading = conv.pose_from_msg, threading.Event()
+
+    def slow(pose, what, *args, **kwargs):
+        p = read(pose, what, *args, **kwargs)
+        if what == "goal_pose":
+            reading.set()
+            time.sleep(0.5)
+        return p
+    monkeypatch.setattr(conv, "pose_from_msg", slow)
+    n = len(h.statuses)
+    h.send_goal(*REACHABLE)
+    assert h.spin_until(reading.is_set, STUCK)
+    assert _change_state(h, "deactivate")
+    h.spin_for(1.0)
+    assert _change_state(h, "activate")       # the latched map comes again: replan_on_map_update
+    h.spin_for(1.0)
+    assert h.planner.last_plan is None and len(h.statuses) == n, \
+        "the goal sent before the deactivate was planned after the activate"

@@ -353,6 +353,15 @@ class PlannerNode(LifecycleNode):
     def __init__(self, *, transforms=None, **kwargs) -> None:
         super().__init__("terrain_planner", **kwargs)
         self._cv = threading.Condition()
+        # Held from a request's "is the node active?" to its hand-over to the worker, and by deactivate
+        # from "not active" to cancelling every request: no request slips in between (inputs run in a
+        # callback group of their own, beside the lifecycle's).
+        self._admission = threading.RLock()
+        # Inputs are stored only while subscribed, and only by a callback that began in the current
+        # epoch (deactivate and cleanup start a new one): a callback already running outlives the
+        # destruction of its subscription.
+        self._accepting_inputs = False
+        self._epoch = 0
         for p in PARAMETERS:
             default = list(p.default) if isinstance(p.default, tuple) else p.default
             self.declare_parameter(p.name, default, _descriptor(p))
@@ -398,6 +407,7 @@ class PlannerNode(LifecycleNode):
     def _forget_inputs(self) -> None:
         """No map, terrain, mask or poses (at start and after cleanup)."""
         with self._cv:
+            self._epoch += 1
             self._occupancy = None
             self._map_frame: str | None = None
             self._terrain: TerrainLayerData | None = None
@@ -509,6 +519,8 @@ class PlannerNode(LifecycleNode):
             f"{values['global_frame']!r} <- {values['robot_base_frame']!r} by {self._transforms.description}")
 
     def _activate(self) -> None:
+        with self._cv:
+            self._accepting_inputs = True
         # The inputs share one callback group: read one at a time, in order of arrival, under any
         # executor (run_node spins one thread).
         inputs = MutuallyExclusiveCallbackGroup()
@@ -538,9 +550,14 @@ class PlannerNode(LifecycleNode):
 
     def _deactivate(self) -> None:
         """Refuse goals, end every request, unsubscribe (inputs held are kept until cleanup)."""
-        was_active, self._active = self._active, False
+        with self._cv:
+            self._accepting_inputs = False
+            self._epoch += 1
+        with self._admission:
+            was_active, self._active = self._active, False
+            if self.worker is not None:
+                self.worker.cancel_all("the planner was deactivated")
         if self.worker is not None:
-            self.worker.cancel_all("the planner was deactivated")
             # Their statuses and results go out before publishing stops (stopped at the next budget check).
             deadline = time.monotonic() + 5.0
             while not self.worker.idle and time.monotonic() < deadline:
@@ -655,7 +672,16 @@ class PlannerNode(LifecycleNode):
 
     # ----------------------------------------------------------------- callbacks
 
+    def _current(self, epoch: int, what: str) -> bool:
+        """Whether an input whose callback began in ``epoch`` may be stored (call under ``_cv``); if
+        not, it says so in the log (a latched input comes again on the next activate)."""
+        if self._accepting_inputs and epoch == self._epoch:
+            return True
+        self.get_logger().info(f"{what}: arrived while the node was deactivated or cleaned up: not kept")
+        return False
+
     def _on_map(self, msg: OccupancyGridMsg) -> None:
+        epoch = self._epoch
         try:
             with self._cv:
                 max_cells = self._map_options.max_map_cells
@@ -670,6 +696,8 @@ class PlannerNode(LifecycleNode):
                 raise InvalidInput(f"the map is in frame {frame!r} but global_frame is {global_frame!r}: plans are "
                                    "made in global_frame (set it to the map's frame)")
             with self._cv:
+                if not self._current(epoch, "map"):
+                    return
                 self._occupancy, self._map_frame = grid, frame
                 self._versions[0] += 1
             g = grid.geometry
@@ -682,6 +710,7 @@ class PlannerNode(LifecycleNode):
 
     def _on_terrain(self, data: bytes) -> None:
         """A raw TerrainLayer: refused by size before it is deserialised, then checked and converted."""
+        epoch = self._epoch
         try:
             with self._cv:
                 max_cells, map_frame = self._map_options.max_map_cells, self._map_frame
@@ -691,6 +720,8 @@ class PlannerNode(LifecycleNode):
                 mask = None if self._mask is None else self._mask[2]
             layer_terrain(layer, mask)  # the costs together (their ratio) are refused now, not at each plan
             with self._cv:
+                if not self._current(epoch, "terrain"):
+                    return
                 self._terrain = layer
                 self._versions[1] += 1
             grid = "no cost grid" if layer.cost_grid is None else \
@@ -702,6 +733,7 @@ class PlannerNode(LifecycleNode):
             self.reject(exc, "terrain", prefix=f"terrain rejected ({kept}): ")
 
     def _on_mask(self, msg: OccupancyGridMsg) -> None:
+        epoch = self._epoch
         try:
             with self._cv:
                 max_cells, map_frame = self._map_options.max_map_cells, self._map_frame
@@ -714,6 +746,8 @@ class PlannerNode(LifecycleNode):
                 layer = self._terrain
             layer_terrain(layer, costs)  # the costs together (their ratio) are refused now, not at each plan
             with self._cv:
+                if not self._current(epoch, "terrain_mask"):
+                    return
                 self._mask, self._mask_frame = (grid, kind, costs), msg.header.frame_id
                 self._versions[2] += 1
             self.get_logger().info(f"terrain_mask: {grid.geometry.width} x {grid.geometry.height} cells "
@@ -724,6 +758,7 @@ class PlannerNode(LifecycleNode):
             self.reject(exc, "terrain_mask", prefix=f"terrain_mask rejected ({kept}): ")
 
     def _on_start(self, msg, topic: str) -> None:
+        epoch = self._epoch
         try:
             with self._cv:
                 map_frame = self._map_frame
@@ -731,6 +766,8 @@ class PlannerNode(LifecycleNode):
             start = conv.pose_from_msg(pose, topic)
             self._transforms.check(msg.header.frame_id, map_frame, topic)
             with self._cv:
+                if not self._current(epoch, topic):
+                    return
                 self._start = (start, msg.header.frame_id)
                 plan = self._goal is not None and (self._values["replan_on_start"] or self._goal_waiting)
             line = f"{topic}: start {fmt_tuple(start)}" + ("" if plan else " stored")
@@ -744,12 +781,15 @@ class PlannerNode(LifecycleNode):
             self.reject(exc, topic, prefix=f"{topic} rejected: ")
 
     def _on_goal(self, msg: PoseStamped) -> None:
+        epoch = self._epoch
         try:
             with self._cv:
                 map_frame = self._map_frame
             goal = conv.pose_from_msg(msg.pose, "goal_pose")
             self._transforms.check(msg.header.frame_id, map_frame, "goal_pose")
             with self._cv:
+                if not self._current(epoch, "goal_pose"):
+                    return
                 self._goal = (goal, msg.header.frame_id)
             self.get_logger().info(f"goal_pose: goal {fmt_tuple(goal)}")
             self._request_plan("goal_pose")
@@ -845,6 +885,11 @@ class PlannerNode(LifecycleNode):
             The request's number (for :meth:`cancel_request`), or None when it
             was answered at once (no map yet, not active).
         """
+        with self._admission:
+            return self._admit(trigger, start, goals, optimize_order, progress, on_done)
+
+    def _admit(self, trigger, start, goals, optimize_order, progress, on_done) -> int | None:
+        # plan_request's body, under the admission lock.
         with self._cv:
             if not self._active:
                 missing = InvalidInput(f"the planner is not active (lifecycle state {self.lifecycle_state()}); "
