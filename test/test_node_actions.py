@@ -101,6 +101,17 @@ def _running(h):
     return h.spin_until(lambda: h.planner.worker.running_cancel is not None, STUCK)
 
 
+def _one_planning_one_waiting(h):
+    """A ready planner, a goal being planned (gated) and a second one waiting: (client, first, second)."""
+    _ready(h)
+    client = Client(h)
+    first = client.send(goal=REACHABLE, start=START)
+    assert _running(h)
+    second = client.send(goal=(6.5, 0.6), start=START)
+    assert h.spin_until(lambda: h.planner.worker.pending is not None, STUCK)
+    return client, first, second
+
+
 def _nav2_types():
     """Whether nav2_msgs (real or the stand-in) is importable."""
     try:
@@ -175,12 +186,7 @@ def test_a_second_goal_waits_and_the_first_succeeds_not_canceled(harness, gate):
     from action_msgs.msg import GoalStatus
 
     h = harness
-    _ready(h)
-    client = Client(h)
-    first = client.send(goal=REACHABLE, start=START)
-    assert _running(h)
-    second = client.send(goal=(6.5, 0.6), start=START)
-    assert h.spin_until(lambda: h.planner.worker.pending is not None, STUCK)
+    client, first, second = _one_planning_one_waiting(h)
     assert not h.planner.worker.running.cancel.is_set(), "the running plan was cancelled"
     gate.set()
     done_first, done_second = client.result(first), client.result(second)
@@ -456,12 +462,7 @@ def test_on_a_threaded_executor_a_waiting_goals_accepted_cancel_ends_it_canceled
         return answer
     monkeypatch.setattr(PlanActionServer, "_cancel", preempted)
     h = threaded_harness
-    _ready(h)
-    client = Client(h)
-    first = client.send(goal=REACHABLE, start=START)
-    assert _running(h)
-    second = client.send(goal=(6.5, 0.6), start=START)
-    assert h.spin_until(lambda: h.planner.worker.pending is not None, STUCK)
+    client, first, second = _one_planning_one_waiting(h)
     cancel = second.cancel_goal_async()
     assert h.spin_until(cancel.done, STUCK)
     assert len(cancel.result().goals_canceling) == 1

@@ -39,6 +39,15 @@ class StaticTransforms:
         return Table()
 
 
+def _with_map_and_start(h, **params):
+    """The planner started with ``params``, holding the test map and START."""
+    h.start_planner(**params)
+    h.send_map(map_msg())
+    h.send_start(*START)
+    assert h.spin_until(lambda: h.planner.latest_start() is not None and h.planner.inputs().occupancy is not None,
+                        STUCK)
+
+
 def _change_state(h, label):
     """Ask the node's change_state service for a transition, as the lifecycle_manager does."""
     from lifecycle_msgs.msg import Transition
@@ -254,11 +263,7 @@ def test_is_path_valid_true_on_a_good_path_false_with_indices_through_a_wall(har
     from nav_msgs.msg import Path
 
     h = harness
-    h.start_planner()
-    h.send_map(map_msg())
-    h.send_start(*START)
-    assert h.spin_until(lambda: h.planner.latest_start() is not None and h.planner.inputs().occupancy is not None,
-                        STUCK)
+    _with_map_and_start(h)
     n = len(h.statuses)
     h.send_goal(*REACHABLE)
     path = h.plan_for(h.wait_success(n))
@@ -290,11 +295,7 @@ def test_is_path_valid_true_on_a_good_path_false_with_indices_through_a_wall(har
 
 def test_the_clear_service_makes_the_next_plan_rebuild_its_world(harness):
     h = harness
-    h.start_planner()
-    h.send_map(map_msg())
-    h.send_start(*START)
-    assert h.spin_until(lambda: h.planner.latest_start() is not None and h.planner.inputs().occupancy is not None,
-                        STUCK)
+    _with_map_and_start(h)
     n = len(h.statuses)
     h.send_goal(*REACHABLE)
     h.wait_success(n)
@@ -420,11 +421,7 @@ def test_a_topic_request_admitted_as_deactivate_begins_is_ended_by_it(threaded_h
         return submit(self, job)
     monkeypatch.setattr(worker_module.PlanningWorker, "submit", preempted)
     h = threaded_harness
-    h.start_planner(replan_on_start=False)
-    h.send_map(map_msg())
-    h.send_start(*START)
-    assert h.spin_until(lambda: h.planner.latest_start() is not None and h.planner.inputs().occupancy is not None,
-                        STUCK)
+    _with_map_and_start(h, replan_on_start=False)
     n = len(h.statuses)
     h.send_goal(*REACHABLE)
     assert h.spin_until(admitted.is_set, STUCK)
@@ -466,11 +463,7 @@ def test_a_goal_pose_read_across_a_deactivate_is_not_planned_on_reactivation(thr
     from terrain_planner.ros import conversions as conv
 
     h = threaded_harness
-    h.start_planner()
-    h.send_map(map_msg())
-    h.send_start(*START)
-    assert h.spin_until(lambda: h.planner.latest_start() is not None and h.planner.inputs().occupancy is not None,
-                        STUCK)
+    _with_map_and_start(h)
     read, reading = conv.pose_from_msg, threading.Event()
 
     def slow(pose, what, *args, **kwargs):
