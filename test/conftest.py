@@ -119,3 +119,41 @@ def threaded_harness(ros_context):
     finally:
         h.close()
         executor.shutdown()
+
+
+class _TransformException(Exception):
+    """The stand-in tf2_ros's TransformException."""
+
+
+@pytest.fixture
+def fake_tf2(monkeypatch):
+    """A stand-in ``tf2_ros`` module (no PyPI wheel has it) with the three names the node uses and
+    their signatures: buffers answer from ``module.table`` ((target, source) -> TransformStamped) and
+    log their lookups (target, source, time [ns], timeout [ns]); listeners are kept in
+    ``module.listeners``."""
+    import sys
+    import types
+
+    module = types.ModuleType("tf2_ros")
+    module.table, module.lookups, module.listeners = {}, [], []
+    module.TransformException = _TransformException
+
+    class Buffer:
+        def lookup_transform(self, target, source, time, timeout=None):
+            module.lookups.append((target, source, time.nanoseconds, timeout.nanoseconds))
+            if (target, source) not in module.table:
+                raise _TransformException(f'"{source}" passed to lookupTransform argument source_frame does not '
+                                          'exist.')
+            return module.table[(target, source)]
+
+    class TransformListener:
+        def __init__(self, buffer, node):
+            self.buffer, self.node, self.unregistered = buffer, node, False
+            module.listeners.append(self)
+
+        def unregister(self):
+            self.unregistered = True
+
+    module.Buffer, module.TransformListener = Buffer, TransformListener
+    monkeypatch.setitem(sys.modules, "tf2_ros", module)
+    return module

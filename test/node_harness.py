@@ -86,6 +86,18 @@ def pose_msg(x, y, yaw=0.0, frame="map", cls=None):
     return ps
 
 
+def transform_msg(x, y, yaw, flip=False):
+    """A geometry_msgs TransformStamped: (x [m], y [m]) and a turn of ``yaw`` [rad] about z, its
+    quaternion negated with ``flip`` (q and -q are the same rotation)."""
+    from geometry_msgs.msg import TransformStamped
+
+    t = TransformStamped()
+    t.transform.translation.x, t.transform.translation.y = x, y
+    sign = -1.0 if flip else 1.0
+    t.transform.rotation.z, t.transform.rotation.w = sign * math.sin(yaw / 2), sign * math.cos(yaw / 2)
+    return t
+
+
 def path_xy(path):
     """(N, 3) x [m], y [m], yaw [rad] of a nav_msgs/Path."""
     out = []

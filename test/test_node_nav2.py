@@ -3,15 +3,15 @@ goals, the services the stock behaviour trees call, the bond, and the footprint 
 
 The lifecycle is driven through the node's own ``change_state`` service, as Nav2's lifecycle_manager
 drives it.  TF is a stand-in transform source with the same interface as the tf2_ros one (tf2_ros is
-not on the PyPI route); the node's code that uses it is the same.  Tf2Transforms itself, against a
-stand-in tf2_ros module, is in test_node_transforms.py.
+not on the PyPI route); the node's code that uses it is the same.  The default source through a
+stand-in tf2_ros module is here too; Tf2Transforms itself is in test_node_transforms.py.
 """
 import math
 
 import numpy as np
 import pytest
 
-from node_harness import RES, START, grid, map_msg, path_xy, terrain_msg
+from node_harness import RES, START, grid, map_msg, path_xy, terrain_msg, transform_msg
 
 STUCK = 60.0
 REACHABLE = (6.0, 3.5)
@@ -215,6 +215,26 @@ def test_tf_transforms_goals_and_starts_and_gives_the_robots_pose(harness):
     # A start in odom.
     done = _result(h, _send(h, client, action_type, start=(0.5, -0.5, 0.0), start_frame="odom"))
     assert path_xy(done.result.path)[0] == pytest.approx((1.5, 1.0, math.pi / 2), abs=1e-6)
+
+
+def test_the_node_plans_a_goal_in_odom_through_tf2_ros(harness, fake_tf2):
+    """The default transform source, with tf2_ros importable (conftest's stand-in)."""
+    from action_msgs.msg import GoalStatus
+    from terrain_planner.ros.transforms import Tf2Transforms
+
+    h = harness
+    fake_tf2.table[("map", "odom")] = transform_msg(1.0, 0.5, math.pi / 2)
+    h.start_planner(transform_tolerance=0.3)
+    assert isinstance(h.planner.transforms, Tf2Transforms) and fake_tf2.listeners[-1].node is h.planner
+    h.send_map(map_msg())
+    assert h.spin_until(lambda: h.planner.inputs().occupancy is not None, STUCK)
+    action_type, client = _standard_client(h)
+    assert client.wait_for_server(timeout_sec=STUCK)
+    # (3, -5) in odom is (6, 3.5) in map.
+    done = _result(h, _send(h, client, action_type, goal=(3.0, -5.0, 0.0), frame="odom"))
+    assert done.status == GoalStatus.STATUS_SUCCEEDED, done.result.error_msg
+    assert math.dist(path_xy(done.result.path)[-1, :2], REACHABLE) < 0.3
+    assert ("map", "odom", 0, 300_000_000) in fake_tf2.lookups
 
 
 def test_a_frame_without_a_transform_is_tf_error_naming_the_frames(harness):
